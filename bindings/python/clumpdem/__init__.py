@@ -1,0 +1,54 @@
+"""clumpdem: discrete element method for rigid clumps of spheres.
+
+The compiled engine lives in ``clumpdem._core``; this package adds the Python conveniences
+(a progress bar for :meth:`World.run`). All quantities are SI (m, kg, s, N, rad).
+Arrays returned by :class:`World` and :class:`Template` properties are NumPy *copies*.
+"""
+from __future__ import annotations
+
+import sys
+
+from ._core import Material, Template
+from ._core import World as _World
+
+__all__ = ["Material", "Template", "World"]
+__version__ = "0.1.0"
+
+
+class World(_World):
+    """The simulation world. See ``docs/python-api.md``.
+
+    ``World(gravity=(0, 0, -9.81), broadphase="bullet")``; broadphase is one of
+    ``"bullet"`` (Bullet's btDbvtBroadphase), ``"bullet_sap"`` or ``"brute_force"``.
+    """
+
+    def run(self, duration: float, dt: float | None = None, progress: bool | None = None) -> None:
+        """Advance by ``round(duration / dt)`` steps, with the GIL released.
+
+        ``dt`` (s) sets :attr:`dt` first. A progress bar is shown on a terminal (stderr is a
+        TTY) unless ``progress=False``; otherwise the run is silent.
+        """
+        if dt is not None:
+            self.dt = dt
+        if progress is None:
+            progress = sys.stderr.isatty()
+        if not progress:
+            self._run(duration)
+            return
+        # The same step count as _run, in chunks of about 1 %, with a bar on stderr.
+        if not duration >= 0.0:
+            raise ValueError(f"duration must be >= 0 and finite (got {duration} s)")
+        total = round(duration / self.dt)
+        chunk = max(1, total // 100)
+        done = 0
+        try:
+            while done < total:
+                n = min(chunk, total - done)
+                self.step(n)
+                done += n
+                frac = done / total
+                bar = "#" * int(40 * frac)
+                sys.stderr.write(f"\r[{bar:<40}] {100 * frac:5.1f} %  t = {self.time:.4g} s")
+                sys.stderr.flush()
+        finally:
+            sys.stderr.write("\n")

@@ -1,0 +1,218 @@
+// clumpdem._core: thin pybind11 bindings of the engine. Arrays returned are copies (NumPy
+// arrays owned by Python) unless stated otherwise; C++ exceptions keep their message
+// (std::invalid_argument -> ValueError, std::runtime_error -> RuntimeError).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <optional>
+
+#include "clumpdem/bullet_broadphase.hpp"
+#include "clumpdem/error.hpp"
+#include "clumpdem/hdf5_writer.hpp"
+#include "clumpdem/world.hpp"
+
+namespace py = pybind11;
+using namespace clumpdem;
+
+namespace {
+
+// (n x k) float64 copy of a vector of fixed-size Eigen vectors (contiguous k doubles each).
+template <typename V>
+py::array_t<double> to_array(const std::vector<V>& v) {
+  constexpr py::ssize_t k = V::RowsAtCompileTime;
+  static_assert(sizeof(V) == k * sizeof(double), "contiguous vectors expected");
+  py::array_t<double> out({static_cast<py::ssize_t>(v.size()), k});
+  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(V));
+  return out;
+}
+
+template <typename T>
+py::array_t<T> to_array_1d(const std::vector<T>& v) {
+  py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
+  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(T));
+  return out;
+}
+
+// (n x 3) array-like to centres; clear error on a wrong shape.
+std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    fail("sphere centres must be an (n, 3) array (got ", a.ndim(), " dimensions)");
+  std::vector<Vec3> out(a.shape(0));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
+  return out;
+}
+
+std::unique_ptr<BroadPhase> make_broadphase(const std::string& name) {
+  if (name == "bullet" || name == "bullet_dbvt") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::dbvt);
+  if (name == "bullet_sap") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
+  if (name == "brute_force") return std::make_unique<BruteForceBroadPhase>();
+  fail("unknown broadphase '", name, "' (choose 'bullet', 'bullet_sap' or 'brute_force')");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "clumpdem: discrete element method for clumps of spheres (compiled core)";
+
+  // --- Material ---------------------------------------------------------------------------
+  py::class_<Material>(m, "Material", "An elastic material (SI units). Copies are the same material.")
+      .def(py::init([](double young_modulus, double poisson_ratio, double density, const std::string& name) {
+             return Material::make(young_modulus, poisson_ratio, density, name);
+           }),
+           py::kw_only(), py::arg("young_modulus"), py::arg("poisson_ratio"), py::arg("density"),
+           py::arg("name") = "")
+      .def_static("rigid", &Material::rigid, py::arg("name") = "",
+                  "A rigid wall material (infinite Young's modulus): E* and G* are the sphere's alone.")
+      .def_readonly("young_modulus", &Material::young_modulus, "Pa")
+      .def_readonly("poisson_ratio", &Material::poisson_ratio)
+      .def_readonly("density", &Material::density, "kg/m^3")
+      .def_readonly("name", &Material::name)
+      .def_readonly("id", &Material::id)
+      .def_property_readonly("is_rigid", &Material::is_rigid)
+      .def_property_readonly("shear_modulus", &Material::shear_modulus, "Pa")
+      .def("__eq__", [](const Material& a, const Material& b) { return a.id == b.id; })
+      .def("__hash__", [](const Material& a) { return a.id; })
+      .def("__repr__", [](const Material& a) {
+        return "Material(name='" + a.name + "', young_modulus=" + py::repr(py::float_(a.young_modulus)).cast<std::string>() +
+               ", poisson_ratio=" + py::repr(py::float_(a.poisson_ratio)).cast<std::string>() +
+               ", density=" + py::repr(py::float_(a.density)).cast<std::string>() + ")";
+      });
+
+  // --- Template ---------------------------------------------------------------------------
+  py::class_<Template, std::shared_ptr<Template>>(m, "Template",
+      "A clump template: member spheres in the principal frame (origin at the centre of mass).")
+      .def_static("sphere",
+          [](double radius, const Material& material) {
+            return std::const_pointer_cast<Template>(Template::sphere(radius, material));
+          },
+          py::kw_only(), py::arg("radius"), py::arg("material"), "A single sphere of `radius` (m).")
+      .def_static("from_spheres",
+          [](py::array_t<double, py::array::c_style | py::array::forcecast> centers, std::vector<double> radii,
+             const Material& material, std::optional<double> mass, std::optional<Vec3> center_of_mass,
+             std::optional<Mat3> inertia) {
+            if (!mass || !center_of_mass || !inertia)
+              fail("from_spheres needs mass=, center_of_mass= and inertia= (3x3 about the centre of mass, "
+                   "in the frame of the centres): computing mass properties from geometry is not implemented yet");
+            MassProperties mp;
+            mp.mass = *mass;
+            mp.center_of_mass = *center_of_mass;
+            mp.inertia = *inertia;
+            return std::const_pointer_cast<Template>(Template::from_spheres(to_points(centers), radii, material, mp));
+          },
+          py::arg("centers"), py::arg("radii"), py::arg("material"), py::kw_only(), py::arg("mass") = py::none(),
+          py::arg("center_of_mass") = py::none(), py::arg("inertia") = py::none(),
+          "Member spheres (n, 3) m and radii (n) m in any frame, with the mass (kg), centre of mass (m) and "
+          "inertia tensor (3x3, kg m^2, about the centre of mass) in that frame.")
+      .def_property_readonly("n_spheres", &Template::n_spheres)
+      .def_property_readonly("sphere_centers", [](const Template& t) { return to_array(t.sphere_centers()); },
+                             "(n, 3) m, principal frame (copy)")
+      .def_property_readonly("sphere_radii", [](const Template& t) { return to_array_1d(t.sphere_radii()); },
+                             "(n) m (copy)")
+      .def_property_readonly("mass", &Template::mass, "kg")
+      .def_property_readonly("principal_inertia", &Template::principal_inertia, "(3) kg m^2")
+      .def_property_readonly("input_rotation", &Template::input_rotation,
+                             "3x3: p_input = input_rotation @ p_body + input_center_of_mass")
+      .def_property_readonly("input_center_of_mass", &Template::input_center_of_mass, "(3) m, input frame")
+      .def_property_readonly("bounding_radius", &Template::bounding_radius, "m")
+      .def_property_readonly("material", &Template::material);
+
+  // --- World ------------------------------------------------------------------------------
+  py::class_<World>(m, "World", "The simulation: bodies, walls, interactions, integrator, recording.")
+      .def(py::init([](Vec3 gravity, const std::string& broadphase) {
+             auto w = std::make_unique<World>(gravity);
+             w->set_broadphase(make_broadphase(broadphase));
+             return w;
+           }),
+           py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "bullet")
+      .def("set_interaction",
+          [](World& w, const Material& a, const Material& b, std::optional<double> restitution,
+             std::optional<double> damping_ratio, std::optional<double> tangential_damping_ratio, double friction,
+             bool clamp_normal_force) {
+            if (restitution.has_value() == damping_ratio.has_value())
+              fail("set_interaction needs exactly one of restitution= or damping_ratio=");
+            const double zt = tangential_damping_ratio.value_or(-1.0);
+            if (tangential_damping_ratio && !(*tangential_damping_ratio >= 0.0))
+              fail("tangential damping ratio must be >= 0 (got ", *tangential_damping_ratio, ")");
+            w.set_interaction(a, b, restitution
+                ? Interaction::from_restitution(*restitution, friction, zt, clamp_normal_force)
+                : Interaction::from_damping_ratio(*damping_ratio, friction, zt, clamp_normal_force));
+          },
+          py::arg("a"), py::arg("b"), py::kw_only(), py::arg("restitution") = py::none(),
+          py::arg("damping_ratio") = py::none(), py::arg("tangential_damping_ratio") = py::none(),
+          py::arg("friction") = 0.0, py::arg("clamp_normal_force") = false)
+      .def("add_plane", &World::add_plane, py::kw_only(), py::arg("point"), py::arg("normal"), py::arg("material"))
+      .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
+      .def("add_body",
+          [](World& w, const std::shared_ptr<Template>& t, Vec3 position, Quat orientation, Vec3 velocity,
+             Vec3 angular_velocity) { return w.add_body(t, position, orientation, velocity, angular_velocity); },
+          py::arg("template"), py::kw_only(), py::arg("position"), py::arg("orientation") = quat_identity(),
+          py::arg("velocity") = Vec3::Zero(), py::arg("angular_velocity") = Vec3::Zero())
+      .def("set_external_load", &World::set_external_load, py::arg("body"), py::kw_only(),
+           py::arg("force") = Vec3::Zero(), py::arg("torque") = Vec3::Zero())
+      .def_property("dt", &World::dt, &World::set_dt, "time step, s")
+      .def_readwrite("check_time_step", &World::check_time_step)
+      .def_readwrite("skin", &World::skin, "Verlet skin, m (0: 0.2 x the smallest radius)")
+      .def_property_readonly("stability_bound", &World::stability_bound, "s")
+      .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })
+      .def("record",
+          [](World& w, const std::string& path, double every) {
+            w.add_writer(std::make_shared<Hdf5Writer>(path), every);
+          },
+          py::arg("path"), py::kw_only(), py::arg("every"))
+      .def("close", &World::close_writers, "Closes every recording (the files are complete afterwards).")
+      .def("step", &World::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
+      .def("_run", &World::run, py::arg("duration"), py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("time", &World::time, "s")
+      .def_property_readonly("step_count", &World::step_count)
+      .def_property_readonly("gravity", &World::gravity)
+      .def_property_readonly("n_bodies", &World::n_bodies)
+      .def_property_readonly("n_spheres", &World::n_spheres)
+      .def_property_readonly("neighbor_rebuilds", &World::neighbor_rebuilds)
+      .def_property_readonly("body_position", [](const World& w) { return to_array(w.body_position()); },
+                             "(N, 3) m, centres of mass (copy)")
+      .def_property_readonly("body_orientation", [](const World& w) { return to_array(w.body_orientation()); },
+                             "(N, 4) (w, x, y, z), principal frame to world (copy)")
+      .def_property_readonly("body_velocity", [](const World& w) { return to_array(w.body_velocity()); },
+                             "(N, 3) m/s (copy)")
+      .def_property_readonly("body_angular_velocity",
+                             [](const World& w) { return to_array(w.body_angular_velocity()); },
+                             "(N, 3) rad/s, world frame (copy)")
+      .def_property_readonly("body_angular_momentum",
+                             [](const World& w) { return to_array(w.body_angular_momentum()); },
+                             "(N, 3) kg m^2/s, world frame, about the centre of mass (copy)")
+      .def_property_readonly("body_force", [](const World& w) { return to_array(w.body_force()); }, "(N, 3) N (copy)")
+      .def_property_readonly("body_torque", [](const World& w) { return to_array(w.body_torque()); }, "(N, 3) N m (copy)")
+      .def_property_readonly("body_template", [](const World& w) { return to_array_1d(w.body_template()); })
+      .def_property_readonly("sphere_position", [](const World& w) { return to_array(w.sphere_position()); },
+                             "(S, 3) m (copy)")
+      .def_property_readonly("sphere_radius", [](const World& w) { return to_array_1d(w.sphere_radius()); })
+      .def_property_readonly("sphere_body", [](const World& w) { return to_array_1d(w.sphere_body()); })
+      .def("kinetic_energy", &World::kinetic_energy, "J")
+      .def("potential_energy", &World::potential_energy, "J")
+      .def("contacts", [](const World& w) {
+        // Arrays of the active contacts: body (K, 2), sphere (K, 2), wall (K), point, normal, force (K, 3), overlap (K).
+        const auto cs = w.contacts();
+        const py::ssize_t k = static_cast<py::ssize_t>(cs.size());
+        py::array_t<int> body({k, py::ssize_t(2)}), sphere({k, py::ssize_t(2)}), wall(k);
+        py::array_t<double> point({k, py::ssize_t(3)}), normal({k, py::ssize_t(3)}), force({k, py::ssize_t(3)}),
+            overlap(k);
+        auto b = body.mutable_unchecked<2>(), s = sphere.mutable_unchecked<2>();
+        auto wl = wall.mutable_unchecked<1>();
+        auto p = point.mutable_unchecked<2>(), n = normal.mutable_unchecked<2>(), f = force.mutable_unchecked<2>();
+        auto o = overlap.mutable_unchecked<1>();
+        for (py::ssize_t i = 0; i < k; ++i) {
+          const ContactRecord& c = cs[i];
+          b(i, 0) = c.body_a, b(i, 1) = c.body_b, s(i, 0) = c.sphere_a, s(i, 1) = c.sphere_b, wl(i) = c.wall;
+          o(i) = c.overlap;
+          for (int d = 0; d < 3; ++d) p(i, d) = c.point[d], n(i, d) = c.normal[d], f(i, d) = c.force[d];
+        }
+        py::dict out;
+        out["body"] = body, out["sphere"] = sphere, out["wall"] = wall, out["point"] = point;
+        out["normal"] = normal, out["overlap"] = overlap, out["force"] = force;
+        return out;
+      }, "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
+         "(on body a) (K, 3), overlap (K).");
+}

@@ -1,0 +1,69 @@
+// The Hertz-Mindlin contact law with viscous damping and Coulomb friction, as plain functions
+// that know no engine types (method.md section 3; Karavaev, Kopysov & Sarmakeeva 2015, eqs. for
+// F_n and F_t; Tsuji, Tanaka & Ishida 1992 for the damping form; the restitution relation as in
+// EDEM and LIGGGHTS, e.g. Antypov & Elliott 2011, EPL 94:50004).
+#pragma once
+
+#include "clumpdem/types.hpp"
+
+namespace clumpdem {
+
+// Damping ratio zeta for a coefficient of restitution e in (0, 1]:
+// beta = ln(e) / sqrt(ln(e)^2 + pi^2), zeta = -sqrt(5/6) beta.
+double damping_ratio_from_restitution(double e);
+
+// Elastic Hertz normal force, N: F = 4/3 E* sqrt(R*) d^(3/2).
+inline double hertz_normal_force(double e_star, double r_star, double overlap) {
+  return 4.0 / 3.0 * e_star * std::sqrt(r_star) * overlap * std::sqrt(overlap);
+}
+
+// Normal stiffness S_n = 2 E* sqrt(R* d), N/m.
+inline double hertz_normal_stiffness(double e_star, double r_star, double overlap) {
+  return 2.0 * e_star * std::sqrt(r_star * overlap);
+}
+
+// Tangential (Mindlin) stiffness S_t = 8 G* sqrt(R* d), N/m.
+inline double mindlin_tangential_stiffness(double g_star, double r_star, double overlap) {
+  return 8.0 * g_star * std::sqrt(r_star * overlap);
+}
+
+// Viscous coefficient eta = 2 zeta sqrt(m* S), N s/m.
+inline double damping_coefficient(double zeta, double m_star, double stiffness) {
+  return 2.0 * zeta * std::sqrt(m_star * stiffness);
+}
+
+// Inputs of one contact evaluation.
+struct ContactInput {
+  double e_star, g_star, r_star, m_star;  // effective E*, G* (Pa), R* (m), m* (kg)
+  double zeta_n, zeta_t, friction;        // damping ratios and Coulomb mu
+  bool clamp_normal_force;
+  double overlap;       // d_n > 0, m
+  Vec3 normal;          // unit normal from i to j
+  Vec3 velocity;        // velocity of j's surface relative to i's at the contact point, m/s
+  double dt;            // time step, s
+};
+
+// Output of one contact evaluation.
+struct ContactOutput {
+  double normal_force;  // signed magnitude along the normal (positive pushes j away from i), N
+  Vec3 force;           // total force on j (the opposite acts on i), N
+  bool sliding;         // the Coulomb cap was active
+};
+
+// Evaluates Hertz-Mindlin with damping and friction for one contact, updating the tangential
+// displacement `xi` (m) in place: rotated into the current tangent plane (magnitude kept),
+// incremented by v_t dt, and, when sliding, reset so that the spring alone carries the capped
+// force. The cap |F_t| <= mu |F_n| applies to the total tangential force (spring + dashpot),
+// and when capped the force points along the uncapped trial force, which opposes the slip.
+ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi);
+
+// Hertz closed forms for a head-on impact at speed v (m/s), elastic (Johnson, Contact Mechanics,
+// 1985, section 11.4): duration t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), maximum overlap
+// d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), peak force 4/3 E* sqrt(R*) d_max^(3/2).
+double hertz_contact_time(double e_star, double r_star, double m_star, double v);
+double hertz_max_overlap(double e_star, double r_star, double m_star, double v);
+
+// Rayleigh time of a sphere, s: pi r sqrt(rho / G) / (0.1631 nu + 0.8766) (method.md section 4).
+double rayleigh_time(double radius, double density, double shear_modulus, double poisson_ratio);
+
+}  // namespace clumpdem

@@ -1,0 +1,194 @@
+// The simulation world: bodies (clumps) instanced from templates, walls, material-pair
+// interactions, the broadphase, the integrator and the writers.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "clumpdem/broadphase.hpp"
+#include "clumpdem/material.hpp"
+#include "clumpdem/template.hpp"
+#include "clumpdem/types.hpp"
+#include "clumpdem/writer.hpp"
+
+namespace clumpdem {
+
+// An infinite plane wall; the half-space on the side of `normal` is inside.
+struct Wall {
+  Vec3 point;      // m
+  Vec3 normal;     // unit, pointing into the allowed region
+  int material;    // index into World::materials()
+};
+
+// One active contact, as reported by World::contacts().
+struct ContactRecord {
+  int body_a, body_b;      // body indices; body_b = -1 for a wall contact
+  int sphere_a, sphere_b;  // member indices within the bodies; sphere_b = -1 for a wall
+  int wall;                // wall index, or -1 for a sphere-sphere contact
+  Vec3 point;              // contact point, m
+  Vec3 normal;             // unit normal pointing into body_a (from the contact to a's sphere)
+  double overlap;          // m
+  Vec3 force;              // force on body_a, N (force . normal > 0 is compressive)
+};
+
+class World {
+ public:
+  explicit World(const Vec3& gravity = Vec3(0, 0, -9.81));
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // --- scene -------------------------------------------------------------------------------
+  // Contact parameters of a material pair (order irrelevant); replaces an earlier setting.
+  void set_interaction(const Material& a, const Material& b, const Interaction& interaction);
+  // A plane through `point` with inward `normal` (normalised here). Returns the wall index.
+  int add_plane(const Vec3& point, const Vec3& normal, const Material& material);
+  // Six inward-facing planes bounding lower <= x <= upper. Returns the first wall index.
+  int add_box(const Vec3& lower, const Vec3& upper, const Material& material);
+  // A body at centre of mass `position` (m) with the principal frame at `orientation`
+  // ((w, x, y, z), normalised here), velocity (m/s) and angular velocity (rad/s, world frame).
+  // Returns the body index.
+  int add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& orientation = quat_identity(),
+               const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  // A constant external force (N) and torque (N m), world frame, on one body.
+  void set_external_load(int body, const Vec3& force, const Vec3& torque);
+  // Replaces the broadphase (the default is the core's brute force until a plugin is set).
+  void set_broadphase(std::unique_ptr<BroadPhase> broadphase);
+  const BroadPhase& broadphase() const { return *broadphase_; }
+
+  // --- time step ---------------------------------------------------------------------------
+  // The time step, s. Until set, a safe default: half the stability bound.
+  double dt() const;
+  void set_dt(double dt);
+  // The largest time step accepted when check_time_step is on: 0.2 x the smallest Rayleigh
+  // time of the member spheres in the scene (method.md section 4); +inf without bodies.
+  double stability_bound() const;
+  std::string stability_bound_reason() const;
+  bool check_time_step = true;
+  // Verlet skin, m: neighbour lists are rebuilt when a sphere may have moved skin/2.
+  // Default (when <= 0): 0.2 x the smallest member radius.
+  double skin = 0.0;
+  // The skin in use, m: `skin` if > 0, else the default.
+  double effective_skin() const;
+
+  // --- running -----------------------------------------------------------------------------
+  void step(long n = 1);
+  // Runs round(duration / dt) steps.
+  void run(double duration);
+  // Frames at the current time and then every `every` seconds of simulated time.
+  void add_writer(std::shared_ptr<Writer> writer, double every);
+  // Ends and removes every writer (their files are complete after this).
+  void close_writers();
+
+  // --- state (read-only views; body frame = template principal frame) -----------------------
+  double time() const { return time_; }
+  long step_count() const { return steps_; }
+  const Vec3& gravity() const { return gravity_; }
+  int n_bodies() const { return static_cast<int>(body_template_.size()); }
+  int n_spheres() const { return static_cast<int>(sphere_radius_.size()); }
+  const std::vector<Vec3>& body_position() const { return position_; }              // (N x 3), m
+  const std::vector<Quat>& body_orientation() const { return orientation_; }        // (N x 4), (w,x,y,z)
+  const std::vector<Vec3>& body_velocity() const { return velocity_; }              // (N x 3), m/s
+  const std::vector<Vec3>& body_angular_velocity() const { return angular_velocity_; }  // (N x 3), rad/s
+  const std::vector<Vec3>& body_angular_momentum() const { return angular_momentum_; }  // (N x 3), kg m^2/s
+  const std::vector<Vec3>& body_force() const { return force_; }    // contact + external, N
+  const std::vector<Vec3>& body_torque() const { return torque_; }  // about the COM, N m
+  const std::vector<int>& body_template() const { return body_template_; }  // (N), index into templates()
+  const std::vector<TemplatePtr>& templates() const { return templates_; }
+  const std::vector<Material>& materials() const { return materials_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  // Interactions set so far, keyed by (material index, material index), first <= second.
+  const std::map<std::pair<int, int>, Interaction>& interactions() const { return interactions_; }
+  // World-space member spheres: (n_spheres x 3) m, (n_spheres) m, owning body.
+  const std::vector<Vec3>& sphere_position() const { return sphere_position_; }
+  const std::vector<double>& sphere_radius() const { return sphere_radius_; }
+  const std::vector<int>& sphere_body() const { return sphere_body_; }
+
+  // Translational + rotational kinetic energy, J.
+  double kinetic_energy() const;
+  // Gravitational potential energy -m g . x summed over bodies, J.
+  double potential_energy() const;
+  // Active contacts at the current state.
+  std::vector<ContactRecord> contacts() const;
+  // How many times the neighbour lists (and so the broadphase) were rebuilt.
+  long neighbor_rebuilds() const { return rebuilds_; }
+
+ private:
+  struct PairSlot {
+    std::uint64_t key;  // (sphere a << 32) | sphere b, a < b; or (sphere << 32) | wall for walls
+    Vec3 xi = Vec3::Zero();
+    bool touching = false;
+    // Last evaluation, for contacts(): point, normal (into a), overlap, force on a.
+    Vec3 point = Vec3::Zero(), normal = Vec3::Zero(), force = Vec3::Zero();
+    double overlap = 0.0;
+  };
+  struct PairParams {
+    double e_star, g_star, zeta_n, zeta_t, friction;
+    bool clamp;
+    bool set;  // an interaction was given for this pair
+  };
+
+  int material_index(const Material& m);
+  void check_inside_walls(int body) const;
+  void check_scene();
+  void prepare();
+  void update_spheres();
+  bool needs_rebuild() const;
+  void rebuild_neighbors();
+  void compute_forces();
+  void write_due_frames();
+  const PairParams& pair_params(int mat_a, int mat_b) const;
+
+  Vec3 gravity_;
+  double dt_ = 0.0;  // 0: default
+  double time_ = 0.0;
+  long steps_ = 0;
+  long rebuilds_ = 0;
+  bool forces_valid_ = false;
+  bool scene_checked_ = false;
+  bool neighbors_valid_ = false;
+  double built_skin_ = 0.0;
+
+  std::vector<Material> materials_;
+  std::map<std::pair<int, int>, Interaction> interactions_;
+  std::vector<PairParams> pair_table_;  // n_materials^2, filled by check_scene()
+  std::vector<TemplatePtr> templates_;
+  std::vector<int> template_material_;
+  std::vector<Wall> walls_;
+
+  // Body state (structure of arrays).
+  std::vector<int> body_template_;
+  std::vector<Vec3> position_, velocity_, angular_momentum_, angular_velocity_;
+  std::vector<Quat> orientation_;
+  std::vector<Vec3> force_, torque_, external_force_, external_torque_;
+  std::vector<int> body_first_sphere_;
+  // Pose at the last neighbour rebuild.
+  std::vector<Vec3> rebuild_position_;
+  std::vector<Quat> rebuild_orientation_;
+
+  // World-space spheres.
+  std::vector<Vec3> sphere_position_;
+  std::vector<double> sphere_radius_;
+  std::vector<int> sphere_body_;
+
+  // Neighbour lists, sorted by key, with tangential history.
+  std::vector<PairSlot> sphere_pairs_, wall_pairs_;
+  std::unique_ptr<BroadPhase> broadphase_;
+  std::vector<Aabb> boxes_;
+  std::vector<std::pair<int, int>> body_pairs_;
+
+  struct WriterEntry {
+    std::shared_ptr<Writer> writer;
+    double every;   // s
+    double start;   // time of frame 0, s
+    long frames;    // frames written or skipped so far
+    bool begun;
+  };
+  std::vector<WriterEntry> writers_;
+};
+
+}  // namespace clumpdem

@@ -1,0 +1,562 @@
+#include "clumpdem/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "clumpdem/contact_law.hpp"
+#include "clumpdem/error.hpp"
+
+namespace clumpdem {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::uint64_t pair_key(int a, int b) {
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+}
+int key_first(std::uint64_t k) { return static_cast<int>(k >> 32); }
+int key_second(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
+
+// World-frame angular velocity from world-frame angular momentum: w = R (R^T L / I~).
+Vec3 angular_velocity_of(const Quat& q, const Vec3& l, const Vec3& inertia) {
+  const Mat3 r = quat_to_matrix(q);
+  return r * (r.transpose() * l).cwiseQuotient(inertia);
+}
+
+// q + 1/2 q (0, w~) h, normalised: one sub-step of the quaternion leapfrog.
+Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_body, double h) {
+  const Quat dq = 0.5 * quat_mul(q_rate_at, Quat(0.0, w_body[0], w_body[1], w_body[2]));
+  const Quat out = q + dq * h;
+  return out / out.norm();
+}
+}  // namespace
+
+World::World(const Vec3& gravity) : gravity_(gravity), broadphase_(std::make_unique<BruteForceBroadPhase>()) {
+  if (!gravity.allFinite()) fail("gravity must be finite (got ", fmt(gravity), ")");
+}
+
+// Writers are closed; a failure to close cannot propagate from a destructor, so it is reported.
+World::~World() {
+  try {
+    close_writers();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "clumpdem: closing a writer failed: %s\n", e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene
+// ---------------------------------------------------------------------------------------------
+
+int World::material_index(const Material& m) {
+  if (m.id == 0) fail("material was not made with Material::make");
+  for (std::size_t i = 0; i < materials_.size(); ++i)
+    if (materials_[i].id == m.id) return static_cast<int>(i);
+  materials_.push_back(m);
+  return static_cast<int>(materials_.size()) - 1;
+}
+
+void World::set_interaction(const Material& a, const Material& b, const Interaction& interaction) {
+  if (a.is_rigid() && b.is_rigid())
+    fail("materials '", a.name, "' and '", b.name, "' are both rigid: no contact between them can occur");
+  int ia = material_index(a), ib = material_index(b);
+  if (ia > ib) std::swap(ia, ib);
+  interactions_[{ia, ib}] = interaction;
+  scene_checked_ = false;
+  forces_valid_ = false;
+}
+
+int World::add_plane(const Vec3& point, const Vec3& normal, const Material& material) {
+  // A finite point and a non-zero finite normal.
+  if (!point.allFinite()) fail("plane point must be finite (got ", fmt(point), ")");
+  if (!normal.allFinite() || !(normal.norm() > 0.0))
+    fail("plane normal must be finite and non-zero (got ", fmt(normal), ")");
+  Wall w{point, normal / normal.norm(), 0};
+  // Every existing body must be on the inner side.
+  for (int s = 0; s < n_spheres(); ++s)
+    if ((sphere_position_[s] - w.point).dot(w.normal) <= 0.0)
+      fail("body ", sphere_body_[s], " (sphere centre ", fmt(sphere_position_[s]),
+           ") would lie outside the plane through ", fmt(point), " with inward normal ", fmt(w.normal));
+  w.material = material_index(material);
+  walls_.push_back(w);
+  scene_checked_ = false;
+  neighbors_valid_ = false;
+  forces_valid_ = false;
+  return static_cast<int>(walls_.size()) - 1;
+}
+
+int World::add_box(const Vec3& lower, const Vec3& upper, const Material& material) {
+  if (!lower.allFinite() || !upper.allFinite() || !(lower.array() < upper.array()).all())
+    fail("box needs finite corners with lower < upper on every axis (got ", fmt(lower), " and ", fmt(upper), ")");
+  // Validate all six planes against the bodies before adding any, so a failure changes nothing.
+  for (int s = 0; s < n_spheres(); ++s) {
+    const Vec3& c = sphere_position_[s];
+    if (!((c.array() > lower.array()).all() && (c.array() < upper.array()).all()))
+      fail("body ", sphere_body_[s], " (sphere centre ", fmt(c), ") would lie outside the box ", fmt(lower),
+           " - ", fmt(upper));
+  }
+  const int first = static_cast<int>(walls_.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    const Vec3 n = Vec3::Unit(axis);
+    add_plane(lower, n, material);
+    add_plane(upper, -n, material);
+  }
+  return first;
+}
+
+int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& orientation, const Vec3& velocity,
+                    const Vec3& angular_velocity) {
+  // Input: a template, finite state, a non-zero orientation quaternion.
+  if (!tmpl) fail("add_body needs a template");
+  if (!position.allFinite()) fail("body position must be finite (got ", fmt(position), ")");
+  if (!velocity.allFinite()) fail("body velocity must be finite (got ", fmt(velocity), ")");
+  if (!angular_velocity.allFinite()) fail("body angular velocity must be finite (got ", fmt(angular_velocity), ")");
+  if (!orientation.allFinite() || !(orientation.norm() > 0.0)) fail("body orientation must be a finite, non-zero quaternion");
+  const Quat q = orientation / orientation.norm();
+  const Mat3 r = quat_to_matrix(q);
+  const int body = n_bodies();
+
+  // Member spheres in the world; all must lie inside every wall, checked before anything changes.
+  std::vector<Vec3> centers;
+  for (const Vec3& c : tmpl->sphere_centers()) centers.push_back(position + r * c);
+  for (std::size_t k = 0; k < centers.size(); ++k)
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      if ((centers[k] - walls_[w].point).dot(walls_[w].normal) <= 0.0)
+        fail("body ", body, " at ", fmt(position), ": sphere ", k, " (centre ", fmt(centers[k]),
+             ") lies outside wall ", w, " (plane through ", fmt(walls_[w].point), " with inward normal ",
+             fmt(walls_[w].normal), ")");
+
+  // Template (shared by id) and its material.
+  int ti = -1;
+  for (std::size_t i = 0; i < templates_.size(); ++i)
+    if (templates_[i]->id() == tmpl->id()) ti = static_cast<int>(i);
+  if (ti < 0) {
+    const int mi = material_index(tmpl->material());
+    templates_.push_back(tmpl);
+    template_material_.push_back(mi);
+    ti = static_cast<int>(templates_.size()) - 1;
+  }
+
+  // Body state; L = R I~ R^T w.
+  body_template_.push_back(ti);
+  position_.push_back(position);
+  orientation_.push_back(q);
+  velocity_.push_back(velocity);
+  angular_momentum_.push_back(r * tmpl->principal_inertia().cwiseProduct(r.transpose() * angular_velocity));
+  angular_velocity_.push_back(angular_velocity);
+  force_.push_back(Vec3::Zero());
+  torque_.push_back(Vec3::Zero());
+  external_force_.push_back(Vec3::Zero());
+  external_torque_.push_back(Vec3::Zero());
+  body_first_sphere_.push_back(n_spheres());
+  rebuild_position_.push_back(position);
+  rebuild_orientation_.push_back(q);
+  for (std::size_t k = 0; k < centers.size(); ++k) {
+    sphere_position_.push_back(centers[k]);
+    sphere_radius_.push_back(tmpl->sphere_radii()[k]);
+    sphere_body_.push_back(body);
+  }
+  scene_checked_ = false;
+  neighbors_valid_ = false;
+  forces_valid_ = false;
+  return body;
+}
+
+void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
+  if (body < 0 || body >= n_bodies()) fail("no body ", body, " (the world has ", n_bodies(), ")");
+  if (!force.allFinite() || !torque.allFinite()) fail("external force and torque must be finite");
+  external_force_[body] = force;
+  external_torque_[body] = torque;
+  forces_valid_ = false;
+}
+
+void World::set_broadphase(std::unique_ptr<BroadPhase> broadphase) {
+  if (!broadphase) fail("set_broadphase needs a broadphase");
+  broadphase_ = std::move(broadphase);
+  neighbors_valid_ = false;
+}
+
+// Every material pair that can meet (body-body, body-wall) must have an interaction.
+void World::check_scene() {
+  const int nm = static_cast<int>(materials_.size());
+  pair_table_.assign(static_cast<std::size_t>(nm) * nm, PairParams{0, 0, 0, 0, 0, false, false});
+  for (const auto& [key, it] : interactions_) {
+    const Material& a = materials_[key.first];
+    const Material& b = materials_[key.second];
+    const PairParams p{effective_young_modulus(a, b), effective_shear_modulus(a, b), it.damping_ratio,
+                       it.tangential_damping_ratio, it.friction, it.clamp_normal_force, true};
+    pair_table_[key.first * nm + key.second] = p;
+    pair_table_[key.second * nm + key.first] = p;
+  }
+  std::vector<int> body_materials;
+  for (int b : body_template_) body_materials.push_back(template_material_[b]);
+  std::sort(body_materials.begin(), body_materials.end());
+  // A material meets itself only when at least two bodies are made of it (a clump's own
+  // spheres never interact).
+  std::vector<int> shared_materials;
+  for (std::size_t i = 1; i < body_materials.size(); ++i)
+    if (body_materials[i] == body_materials[i - 1]) shared_materials.push_back(body_materials[i]);
+  body_materials.erase(std::unique(body_materials.begin(), body_materials.end()), body_materials.end());
+  auto require = [&](int a, int b) {
+    if (!pair_table_[a * nm + b].set)
+      fail("no interaction set for materials '", materials_[a].name, "' and '", materials_[b].name,
+           "': call set_interaction for this pair");
+  };
+  for (std::size_t i = 0; i < body_materials.size(); ++i) {
+    if (std::count(shared_materials.begin(), shared_materials.end(), body_materials[i]) > 0)
+      require(body_materials[i], body_materials[i]);
+    for (std::size_t j = i + 1; j < body_materials.size(); ++j) require(body_materials[i], body_materials[j]);
+    for (const Wall& w : walls_) require(body_materials[i], w.material);
+  }
+  scene_checked_ = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Time step
+// ---------------------------------------------------------------------------------------------
+
+double World::stability_bound() const {
+  double bound = kInf;
+  for (std::size_t t = 0; t < templates_.size(); ++t) {
+    const Material& m = templates_[t]->material();
+    bound = std::min(bound, 0.2 * rayleigh_time(templates_[t]->min_radius(), m.density, m.shear_modulus(),
+                                                m.poisson_ratio));
+  }
+  return bound;
+}
+
+std::string World::stability_bound_reason() const {
+  double bound = kInf;
+  std::string reason = "no bodies";
+  for (std::size_t t = 0; t < templates_.size(); ++t) {
+    const Material& m = templates_[t]->material();
+    const double tr = rayleigh_time(templates_[t]->min_radius(), m.density, m.shear_modulus(), m.poisson_ratio);
+    if (0.2 * tr < bound) {
+      bound = 0.2 * tr;
+      std::ostringstream os;
+      os.precision(4);
+      os << "0.2 x the Rayleigh time " << tr << " s of the smallest sphere (radius " << templates_[t]->min_radius()
+         << " m, material '" << m.name << "')";
+      reason = os.str();
+    }
+  }
+  return reason;
+}
+
+double World::dt() const { return dt_ > 0.0 ? dt_ : 0.5 * stability_bound(); }
+
+void World::set_dt(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) fail("time step must be positive and finite (got ", dt, " s)");
+  dt_ = dt;
+}
+
+double World::effective_skin() const {
+  if (skin > 0.0) return skin;
+  double r = kInf;
+  for (double x : sphere_radius_) r = std::min(r, x);
+  return std::isfinite(r) ? 0.2 * r : 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------------------------
+
+void World::prepare() {
+  if (n_bodies() == 0) fail("the world has no bodies");
+  if (!scene_checked_) check_scene();
+  if (!(skin >= 0.0) || !std::isfinite(skin)) fail("skin must be >= 0 and finite (got ", skin, " m)");
+  // The time step: refused beyond the stability bound unless the check is off.
+  const double h = dt();
+  const double bound = stability_bound();
+  if (check_time_step && h > bound) {
+    std::ostringstream os;
+    os.precision(4);
+    os << "time step " << h << " s exceeds the stability bound " << bound << " s (" << stability_bound_reason()
+       << "); use a smaller dt, or set check_time_step = false to run beyond the bound on purpose";
+    throw std::invalid_argument(os.str());
+  }
+  // Forces at the current state, for the first half kick.
+  if (!forces_valid_) {
+    update_spheres();
+    if (needs_rebuild()) rebuild_neighbors();
+    compute_forces();
+    forces_valid_ = true;
+  }
+  write_due_frames();
+}
+
+void World::step(long n) {
+  if (n < 0) fail("step count must be >= 0 (got ", n, ")");
+  prepare();
+  const double h = dt();
+  for (long s = 0; s < n; ++s) {
+    // Half kick (translation, angular momentum) and drift (position, paper's quaternion leapfrog).
+    for (int b = 0; b < n_bodies(); ++b) {
+      const Template& t = *templates_[body_template_[b]];
+      const Vec3& inertia = t.principal_inertia();
+      velocity_[b] += (force_[b] / t.mass() + gravity_) * (0.5 * h);
+      const Vec3 l_now = angular_momentum_[b];
+      const Vec3 l_half = l_now + torque_[b] * (0.5 * h);
+      const Quat q = orientation_[b];
+      // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
+      const Vec3 wb = quat_to_matrix(q).transpose() * l_now;
+      const Quat q_half = advance_quat(q, q, wb.cwiseQuotient(inertia), 0.5 * h);
+      const Vec3 wb_half = (quat_to_matrix(q_half).transpose() * l_half).cwiseQuotient(inertia);
+      orientation_[b] = advance_quat(q, q_half, wb_half, h);
+      angular_momentum_[b] = l_half;
+      angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half, inertia);
+      position_[b] += velocity_[b] * h;
+    }
+    // Spheres, neighbour lists, forces at t + h (with the half-step velocities).
+    update_spheres();
+    if (needs_rebuild()) rebuild_neighbors();
+    compute_forces();
+    // Second half kick: v(t + h), L(t + h), w(t + h).
+    for (int b = 0; b < n_bodies(); ++b) {
+      const Template& t = *templates_[body_template_[b]];
+      velocity_[b] += (force_[b] / t.mass() + gravity_) * (0.5 * h);
+      angular_momentum_[b] += torque_[b] * (0.5 * h);
+      angular_velocity_[b] = angular_velocity_of(orientation_[b], angular_momentum_[b], t.principal_inertia());
+    }
+    time_ += h;
+    ++steps_;
+    write_due_frames();
+  }
+}
+
+void World::run(double duration) {
+  if (!(duration >= 0.0) || !std::isfinite(duration)) fail("duration must be >= 0 and finite (got ", duration, " s)");
+  if (n_bodies() == 0) fail("the world has no bodies");
+  step(std::llround(duration / dt()));
+}
+
+void World::add_writer(std::shared_ptr<Writer> writer, double every) {
+  if (!writer) fail("add_writer needs a writer");
+  if (!(every > 0.0) || !std::isfinite(every)) fail("recording interval must be positive and finite (got ", every, " s)");
+  writers_.push_back(WriterEntry{std::move(writer), every, time_, 0, false});
+}
+
+void World::close_writers() {
+  for (WriterEntry& w : writers_)
+    if (w.begun) w.writer->end(*this);
+  writers_.clear();
+}
+
+// A frame whenever the time reaches start + k * every (to half a step).
+void World::write_due_frames() {
+  if (writers_.empty()) return;
+  const double half = 0.5 * dt();
+  for (WriterEntry& w : writers_) {
+    if (!w.begun) {
+      w.writer->begin(*this);
+      w.begun = true;
+    }
+    const double next = w.start + static_cast<double>(w.frames) * w.every;
+    if (time_ >= next - half) {
+      w.writer->write_frame(*this);
+      // Skip frames that fell within this step (an interval shorter than dt).
+      while (w.start + static_cast<double>(w.frames) * w.every < time_ + half) ++w.frames;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Step stages
+// ---------------------------------------------------------------------------------------------
+
+// Member sphere centres from each body's pose.
+void World::update_spheres() {
+  for (int b = 0; b < n_bodies(); ++b) {
+    const Template& t = *templates_[body_template_[b]];
+    const Mat3 r = quat_to_matrix(orientation_[b]);
+    const int first = body_first_sphere_[b];
+    for (int k = 0; k < t.n_spheres(); ++k) sphere_position_[first + k] = position_[b] + r * t.sphere_centers()[k];
+  }
+}
+
+// A rebuild is due when some sphere may have moved half the skin since the last one:
+// |x - x0| + 2 r_b |vec(q q0^-1)| bounds the displacement of any point within r_b of the COM.
+bool World::needs_rebuild() const {
+  if (!neighbors_valid_ || effective_skin() != built_skin_) return true;
+  const double limit = 0.5 * built_skin_;
+  for (int b = 0; b < n_bodies(); ++b) {
+    const double rb = templates_[body_template_[b]]->bounding_radius();
+    const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
+    const double moved = (position_[b] - rebuild_position_[b]).norm() + 2.0 * rb * dq.tail<3>().norm();
+    if (moved > limit) return true;
+  }
+  return false;
+}
+
+// Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
+// skin; tangential history carried over by key.
+void World::rebuild_neighbors() {
+  const double sk = effective_skin();
+  // Body boxes, enlarged by half the skin on every side.
+  boxes_.resize(n_bodies());
+  for (int b = 0; b < n_bodies(); ++b) {
+    const Template& t = *templates_[body_template_[b]];
+    const int first = body_first_sphere_[b];
+    Aabb box{Vec3::Constant(kInf), Vec3::Constant(-kInf)};
+    for (int k = 0; k < t.n_spheres(); ++k) {
+      const Vec3 r = Vec3::Constant(sphere_radius_[first + k] + 0.5 * sk);
+      box.lower = box.lower.cwiseMin(sphere_position_[first + k] - r);
+      box.upper = box.upper.cwiseMax(sphere_position_[first + k] + r);
+    }
+    boxes_[b] = box;
+  }
+  body_pairs_.clear();
+  broadphase_->find_pairs(boxes_, body_pairs_);
+
+  // Member sphere pairs of the candidate body pairs whose gap is below the skin.
+  std::vector<PairSlot> pairs;
+  for (auto [a, b] : body_pairs_) {
+    if (a > b) std::swap(a, b);
+    const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
+    for (int i = body_first_sphere_[a]; i < body_first_sphere_[a] + na; ++i)
+      for (int j = body_first_sphere_[b]; j < body_first_sphere_[b] + nb; ++j)
+        if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
+          pairs.push_back(PairSlot{pair_key(i, j)});
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const PairSlot& x, const PairSlot& y) { return x.key < y.key; });
+
+  // Sphere-wall pairs within the skin (sorted by construction).
+  std::vector<PairSlot> wall_pairs;
+  for (int s = 0; s < n_spheres(); ++s)
+    for (int w = 0; w < static_cast<int>(walls_.size()); ++w)
+      if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
+        wall_pairs.push_back(PairSlot{pair_key(s, w)});
+
+  // Carry the history of pairs present in both the old and the new list.
+  auto carry = [](const std::vector<PairSlot>& old_list, std::vector<PairSlot>& new_list) {
+    auto it = old_list.begin();
+    for (PairSlot& p : new_list) {
+      while (it != old_list.end() && it->key < p.key) ++it;
+      if (it != old_list.end() && it->key == p.key) p = *it;
+    }
+  };
+  carry(sphere_pairs_, pairs);
+  carry(wall_pairs_, wall_pairs);
+  sphere_pairs_ = std::move(pairs);
+  wall_pairs_ = std::move(wall_pairs);
+
+  rebuild_position_ = position_;
+  rebuild_orientation_ = orientation_;
+  built_skin_ = sk;
+  neighbors_valid_ = true;
+  ++rebuilds_;
+}
+
+const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
+  return pair_table_[mat_a * materials_.size() + mat_b];
+}
+
+// Hertz-Mindlin forces of every touching pair, summed per body in key order (deterministic).
+void World::compute_forces() {
+  const double h = dt();
+  force_ = external_force_;
+  torque_ = external_torque_;
+
+  auto surface_velocity = [&](int body, const Vec3& p) {
+    return Vec3(velocity_[body] + angular_velocity_[body].cross(p - position_[body]));
+  };
+  auto body_mass = [&](int body) { return templates_[body_template_[body]]->mass(); };
+  auto sphere_material = [&](int s) { return template_material_[body_template_[sphere_body_[s]]]; };
+
+  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n.
+  for (PairSlot& slot : sphere_pairs_) {
+    const int i = key_first(slot.key), j = key_second(slot.key);
+    const Vec3 d = sphere_position_[j] - sphere_position_[i];
+    const double dist = d.norm();
+    const double overlap = sphere_radius_[i] + sphere_radius_[j] - dist;
+    if (!(overlap > 0.0)) {
+      slot.touching = false;
+      slot.xi.setZero();
+      continue;
+    }
+    const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
+    const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
+    const int a = sphere_body_[i], b = sphere_body_[j];
+    const double ma = body_mass(a), mb = body_mass(b);
+    const double r_star = sphere_radius_[i] * sphere_radius_[j] / (sphere_radius_[i] + sphere_radius_[j]);
+    const PairParams& pp = pair_params(sphere_material(i), sphere_material(j));
+    const ContactInput ci{pp.e_star, pp.g_star, r_star, ma * mb / (ma + mb), pp.zeta_n, pp.zeta_t, pp.friction,
+                          pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h};
+    // F acts on body b (the j side), -F on body a.
+    const Vec3 f = evaluate_contact(ci, slot.xi).force;
+    force_[b] += f;
+    torque_[b] += (p - position_[b]).cross(f);
+    force_[a] -= f;
+    torque_[a] -= (p - position_[a]).cross(f);
+    slot.touching = true;
+    slot.point = p;
+    slot.overlap = overlap;
+    slot.normal = -n;
+    slot.force = -f;
+  }
+
+  // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.
+  for (PairSlot& slot : wall_pairs_) {
+    const int s = key_first(slot.key), w = key_second(slot.key);
+    const Wall& wall = walls_[w];
+    const double overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
+    if (!(overlap > 0.0)) {
+      slot.touching = false;
+      slot.xi.setZero();
+      continue;
+    }
+    const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
+    const int body = sphere_body_[s];
+    const PairParams& pp = pair_params(sphere_material(s), wall.material);
+    const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n, pp.zeta_t,
+                          pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};
+    const Vec3 f = evaluate_contact(ci, slot.xi).force;
+    force_[body] += f;
+    torque_[body] += (p - position_[body]).cross(f);
+    slot.touching = true;
+    slot.point = p;
+    slot.overlap = overlap;
+    slot.normal = wall.normal;
+    slot.force = f;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Queries
+// ---------------------------------------------------------------------------------------------
+
+double World::kinetic_energy() const {
+  double e = 0.0;
+  for (int b = 0; b < n_bodies(); ++b)
+    e += 0.5 * templates_[body_template_[b]]->mass() * velocity_[b].squaredNorm() +
+         0.5 * angular_velocity_[b].dot(angular_momentum_[b]);
+  return e;
+}
+
+double World::potential_energy() const {
+  double e = 0.0;
+  for (int b = 0; b < n_bodies(); ++b) e -= templates_[body_template_[b]]->mass() * gravity_.dot(position_[b]);
+  return e;
+}
+
+std::vector<ContactRecord> World::contacts() const {
+  std::vector<ContactRecord> out;
+  for (const PairSlot& slot : sphere_pairs_) {
+    if (!slot.touching) continue;
+    const int i = key_first(slot.key), j = key_second(slot.key);
+    const int a = sphere_body_[i], b = sphere_body_[j];
+    out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, slot.point,
+                                slot.normal, slot.overlap, slot.force});
+  }
+  for (const PairSlot& slot : wall_pairs_) {
+    if (!slot.touching) continue;
+    const int s = key_first(slot.key), a = sphere_body_[s];
+    out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, key_second(slot.key), slot.point, slot.normal,
+                                slot.overlap, slot.force});
+  }
+  return out;
+}
+
+}  // namespace clumpdem

@@ -1,0 +1,242 @@
+// BulletBroadPhase: Bullet's broadphases as candidate generators, made exact by overlaps().
+//
+// How the result is made to equal BruteForceBroadPhase's exactly (closed intervals):
+// - Bullet must never miss a true pair. Both broadphases are conservative for boxes given
+//   as exact doubles (double-precision build, no conversion): btDbvtBroadphase tests its
+//   leaf volumes with closed comparisons (a.min <= b.max, generic code, no SSE in double),
+//   and its leaf volumes always contain the box (no margin: DBVT_BP_MARGIN is not defined
+//   and the velocity prediction is 0). bt32BitAxisSweep3 quantises a min down to an even
+//   integer and a max up to an odd one through monotone floating-point steps, so
+//   a.min <= b.max (touching included) gives qmin(a) < qmax(b); a box outside the world
+//   bounds is clamped, which only adds candidates. No padding of the boxes is needed.
+// - Bullet may report pairs that do not overlap: sweep and prune through quantisation,
+//   the dbvt through stale pairs (it removes pairs whose leaves have parted only in its
+//   clean-up pass, 10% of the cache a call by default; set to 100% here so the cache stays
+//   small). Every candidate is therefore tested with overlaps() on the caller's boxes.
+// - An inverted box (lower > upper on an axis) is given to Bullet with its corners sorted,
+//   a superset of what overlaps() accepts for it, so it too matches the brute force.
+// Pairs come out sorted by (i, j), independent of Bullet's internal order, so results do
+// not depend on the broadphase chosen or on when the sweep-and-prune bounds were refitted.
+#include "clumpdem/bullet_broadphase.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <BulletCollision/BroadphaseCollision/btAxisSweep3.h>
+#include <BulletCollision/BroadphaseCollision/btBroadphaseProxy.h>
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <LinearMath/btScalar.h>
+#include <LinearMath/btVector3.h>
+
+#include "clumpdem/error.hpp"
+
+static_assert(sizeof(btScalar) == sizeof(double),
+              "clumpdem needs Bullet's double-precision build (BT_USE_DOUBLE_PRECISION)");
+
+#ifdef BENCH_STATS
+long long g_bench_candidates = 0;
+#endif
+namespace clumpdem {
+
+namespace {
+
+// Proxies carry their box index + 1 as Bullet's user pointer (so index 0 is not null).
+void* index_to_user(int i) { return reinterpret_cast<void*>(static_cast<std::intptr_t>(i) + 1); }
+int user_to_index(const btBroadphaseProxy* proxy) {
+  return static_cast<int>(reinterpret_cast<std::intptr_t>(proxy->m_clientObject) - 1);
+}
+
+btVector3 to_bt(const Vec3& v) { return btVector3(v[0], v[1], v[2]); }
+
+// The dispatcher only frees narrowphase algorithms, which these pairs never have: tiny pools.
+btDefaultCollisionConstructionInfo small_pools() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 1;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 1;
+  return info;
+}
+
+// Sweep and prune: world bounds are refitted when the boxes outgrow them or fill less than
+// 1/kShrink of them (quantisation resolution is the bounds' size / 2^31).
+constexpr double kShrink = 32.0;
+// Sweep and prune: fewest handles allocated, and most (its edge indices are 32-bit).
+constexpr std::size_t kMinCapacity = 64;
+constexpr std::size_t kMaxCapacity = std::size_t{1} << 30;
+
+}  // namespace
+
+struct BulletBroadPhase::Impl {
+  explicit Impl(Kind k) : kind(k), config(small_pools()), dispatcher(&config) {}
+  ~Impl() { destroy_broadphase(); }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  void find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs);
+  // Sweep and prune: drops the broadphase if the boxes need other bounds or more handles.
+  void fit_world(const Vec3& scene_lo, const Vec3& scene_hi, std::size_t n);
+  void create_broadphase();
+  void destroy_broadphase();
+
+  Kind kind;
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher;
+  // Declared after the dispatcher, so destroyed before it.
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  // One proxy per box index, owned by the broadphase.
+  std::vector<btBroadphaseProxy*> proxies;
+  // Scratch: this call's boxes as given to Bullet (corners sorted per axis), m.
+  std::vector<btVector3> lower, upper;
+  // The boxes Bullet holds, one per proxy, m.
+  std::vector<btVector3> held_lower, held_upper;
+  // Sweep and prune: world bounds of the current broadphase, m, and its handle count.
+  btVector3 world_min{0, 0, 0}, world_max{0, 0, 0};
+  double world_half = 0.0;  // half the side of the (cubic) bounds, m
+  std::size_t capacity = 0;
+};
+
+void BulletBroadPhase::Impl::create_broadphase() {
+  if (kind == Kind::dbvt) {
+    auto* dbvt = new btDbvtBroadphase();
+    // Check every cached pair for separation on each call, not 10% of them.
+    dbvt->m_cupdates = 100;
+    broadphase.reset(dbvt);
+  } else {
+    // No ray-cast accelerator: it would mirror every proxy in a second (dbvt) broadphase.
+    broadphase.reset(new bt32BitAxisSweep3(world_min, world_max, static_cast<unsigned>(capacity),
+                                           nullptr, /*disableRaycastAccelerator=*/true));
+  }
+}
+
+void BulletBroadPhase::Impl::destroy_broadphase() {
+  if (!broadphase) return;
+  if (kind == Kind::dbvt) {
+    // The dbvt does not free its proxies itself. Empty the pair cache first, one O(1)
+    // removal a pair: destroyProxy would otherwise scan the whole cache once per proxy.
+    btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
+    for (int left = cache->getNumOverlappingPairs(); left > 0;) {
+      const btBroadphasePair& last = cache->getOverlappingPairArrayPtr()[left - 1];
+      cache->removeOverlappingPair(last.m_pProxy0, last.m_pProxy1, &dispatcher);
+      const int now = cache->getNumOverlappingPairs();
+      if (now >= left) break;  // not removed: leave the rest to destroyProxy
+      left = now;
+    }
+    for (btBroadphaseProxy* proxy : proxies) broadphase->destroyProxy(proxy, &dispatcher);
+  }
+  // Sweep and prune keeps its handles in one array that its destructor frees.
+  proxies.clear();
+  held_lower.clear();
+  held_upper.clear();
+  broadphase.reset();
+}
+
+void BulletBroadPhase::Impl::fit_world(const Vec3& scene_lo, const Vec3& scene_hi, std::size_t n) {
+  if (n > kMaxCapacity) fail("BulletBroadPhase (sweep and prune): ", n, " boxes is more than ", kMaxCapacity);
+  // Wanted bounds: a cube around the boxes, twice their largest extent, m.
+  const Vec3 centre = 0.5 * scene_lo + 0.5 * scene_hi;
+  double half = (scene_hi - scene_lo).maxCoeff();
+  if (!std::isfinite(half)) fail("BulletBroadPhase (sweep and prune): boxes span more than a double can hold");
+  half = std::max(half, std::ldexp(centre.cwiseAbs().maxCoeff(), -40));  // bounds of nonzero size
+  if (!(half > 0.0)) half = 1.0;                                             // all boxes at the origin
+
+  const bool outside = broadphase && ((scene_lo.array() < Eigen::Array3d(world_min[0], world_min[1], world_min[2])).any() ||
+                                      (scene_hi.array() > Eigen::Array3d(world_max[0], world_max[1], world_max[2])).any());
+  const bool too_big = broadphase && world_half > kShrink * half;
+  if (broadphase && !outside && !too_big && n <= capacity) return;
+
+  destroy_broadphase();
+  world_half = half;
+  world_min = to_bt((centre.array() - half).matrix());
+  world_max = to_bt((centre.array() + half).matrix());
+  capacity = std::min(kMaxCapacity, std::max(kMinCapacity, 2 * n));
+}
+
+void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
+                                        std::vector<std::pair<int, int>>& pairs) {
+  pairs.clear();
+  if (boxes.size() > static_cast<std::size_t>(INT_MAX)) fail("BulletBroadPhase: ", boxes.size(), " boxes is too many");
+  const int n = static_cast<int>(boxes.size());
+
+  // Check and convert every box before touching Bullet's state.
+  lower.resize(boxes.size());
+  upper.resize(boxes.size());
+  Vec3 scene_lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 scene_hi = -scene_lo;
+  for (int i = 0; i < n; ++i) {
+    const Aabb& b = boxes[i];
+    if (!all_finite(b.lower) || !all_finite(b.upper))
+      fail("BulletBroadPhase: box ", i, " is not finite: lower ", fmt(b.lower), ", upper ", fmt(b.upper));
+    const Vec3 lo = b.lower.cwiseMin(b.upper);
+    const Vec3 hi = b.lower.cwiseMax(b.upper);
+    lower[i] = to_bt(lo);
+    upper[i] = to_bt(hi);
+    scene_lo = scene_lo.cwiseMin(lo);
+    scene_hi = scene_hi.cwiseMax(hi);
+  }
+
+  // Bodies are only ever appended; a shorter list is a new scene.
+  if (boxes.size() < proxies.size()) destroy_broadphase();
+  if (n == 0) return;
+  if (kind == Kind::sweep_and_prune) fit_world(scene_lo, scene_hi, boxes.size());
+  if (!broadphase) create_broadphase();
+
+  // Move the proxies whose boxes changed, then add one for each new box.
+  const int existing = static_cast<int>(proxies.size());
+  for (int i = 0; i < existing; ++i) {
+    if (lower[i] == held_lower[i] && upper[i] == held_upper[i]) continue;
+#ifndef BENCH_PLAIN
+    if (kind == Kind::dbvt)
+      static_cast<btDbvtBroadphase*>(broadphase.get())->setAabbForceUpdate(proxies[i], lower[i], upper[i], &dispatcher);
+    else
+#endif
+      broadphase->setAabb(proxies[i], lower[i], upper[i], &dispatcher);
+    held_lower[i] = lower[i];
+    held_upper[i] = upper[i];
+  }
+  proxies.reserve(boxes.size());
+  for (int i = existing; i < n; ++i) {
+    proxies.push_back(broadphase->createProxy(lower[i], upper[i], BOX_SHAPE_PROXYTYPE, index_to_user(i),
+                                              btBroadphaseProxy::DefaultFilter,
+                                              btBroadphaseProxy::AllFilter, &dispatcher));
+    held_lower.push_back(lower[i]);
+    held_upper.push_back(upper[i]);
+  }
+  broadphase->calculateOverlappingPairs(&dispatcher);
+
+  // Bullet's candidates, kept if they truly overlap (closed intervals).
+  const btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
+  const btBroadphasePair* candidates = cache->getOverlappingPairArrayPtr();
+  const int count = cache->getNumOverlappingPairs();
+  pairs.reserve(static_cast<std::size_t>(count));
+#ifdef BENCH_STATS
+  g_bench_candidates += count;
+#endif
+  for (int k = 0; k < count; ++k) {
+    int i = user_to_index(candidates[k].m_pProxy0);
+    int j = user_to_index(candidates[k].m_pProxy1);
+    if (i > j) std::swap(i, j);
+    if (overlaps(boxes[i], boxes[j])) pairs.emplace_back(i, j);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  // The pair cache holds each proxy pair once; this only guards that promise.
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+}
+
+BulletBroadPhase::BulletBroadPhase(Kind kind) : impl_(std::make_unique<Impl>(kind)) {}
+
+BulletBroadPhase::~BulletBroadPhase() = default;
+
+void BulletBroadPhase::find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) {
+  impl_->find_pairs(boxes, pairs);
+}
+
+std::string BulletBroadPhase::name() const {
+  return impl_->kind == Kind::dbvt ? "bullet_dbvt" : "bullet_sap";
+}
+
+}  // namespace clumpdem

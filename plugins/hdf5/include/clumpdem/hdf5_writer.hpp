@@ -1,0 +1,41 @@
+// HDF5 trajectory writer: one file per run, layout in docs/file-format.md.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "clumpdem/writer.hpp"
+
+namespace clumpdem {
+
+// Writes the scene (templates, materials, walls, interactions) at begin() and the body state
+// (time, position, orientation, velocity, angular velocity) at every write_frame(). The file is
+// flushed after every frame, so a run that stops early leaves a file readable up to the last
+// complete frame; readers take the number of frames from the length of /time.
+//
+// Errors: the constructor throws std::invalid_argument when the file cannot be created (the
+// message names the path and the reason); HDF5 failures later are std::runtime_error.
+class Hdf5Writer : public Writer {
+ public:
+  // Creates (or truncates) the file at `path` now, so a bad path fails before the run starts.
+  explicit Hdf5Writer(std::string path);
+  // Closes the file if end() was not called; never throws.
+  ~Hdf5Writer() override;
+  Hdf5Writer(const Hdf5Writer&) = delete;
+  Hdf5Writer& operator=(const Hdf5Writer&) = delete;
+
+  // Writes the scene; fixes the number of bodies N. Called once.
+  void begin(const World& world) override;
+  // Appends one frame; throws std::runtime_error if world.n_bodies() differs from N at begin().
+  void write_frame(const World& world) override;
+  // Closes the file (it is complete after this). Later write_frame() calls throw.
+  void end(const World& world) override;
+
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace clumpdem

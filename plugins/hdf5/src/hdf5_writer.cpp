@@ -1,0 +1,475 @@
+// HDF5 trajectory writer (HDF5 C API). The layout is described in docs/file-format.md.
+#include "clumpdem/hdf5_writer.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "clumpdem/world.hpp"
+
+namespace clumpdem {
+
+namespace {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+static_assert(sizeof(Quat) == 4 * sizeof(double), "Quat must be four packed doubles");
+
+constexpr int kFormatVersion = 1;
+// Chunking of the per-frame datasets: a chunk holds whole frames (several when a frame is
+// small, so a chunk is about kTargetChunkBytes), and a frame larger than kMaxChunkBytes is split
+// along the body axis. No compression: writing speed first, and the float64 state of a DEM run
+// compresses poorly anyway.
+constexpr hsize_t kTargetChunkBytes = hsize_t(64) << 10;  // 64 KiB
+constexpr hsize_t kMaxChunkBytes = hsize_t(1) << 20;      // 1 MiB
+constexpr hsize_t kMaxFramesPerChunk = 8192;
+
+// Owns one HDF5 identifier and closes it with the matching H5?close function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
+      closer_ = other.closer_;
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  // Closes now; returns the close status (0 when there was nothing to close).
+  herr_t reset() {
+    herr_t status = 0;
+    if (id_ >= 0 && closer_ != nullptr) status = closer_(id_);
+    id_ = H5I_INVALID_HID;
+    return status;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* data) {
+  auto* text = static_cast<std::string*>(data);
+  if (err != nullptr && err->desc != nullptr && err->desc[0] != '\0') {
+    if (!text->empty()) *text += "; ";
+    *text += err->desc;
+  }
+  return 0;
+}
+
+// The descriptions on the current HDF5 error stack, outermost first; clears the stack.
+std::string take_error_stack() {
+  std::string text;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &text);
+  H5Eclear2(H5E_DEFAULT);
+  std::replace(text.begin(), text.end(), '\n', ' ');  // some descriptions embed a ctime() stamp
+  return text;
+}
+
+// The operating system's message in an HDF5 file-driver error ("... error message = 'X' ..."),
+// or the whole stack when there is none.
+std::string os_reason(const std::string& stack) {
+  const std::string key = "error message = '";
+  const std::size_t from = stack.find(key);
+  if (from != std::string::npos) {
+    const std::size_t begin = from + key.size();
+    const std::size_t to = stack.find('\'', begin);
+    if (to != std::string::npos && to > begin) return stack.substr(begin, to - begin);
+  }
+  return "HDF5 error: " + stack;
+}
+
+// Why `path` cannot be created, from the file system; empty when no reason is apparent.
+std::string create_failure_reason(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return "the path is empty";
+  std::error_code ec;
+  const fs::path file(path);
+  fs::path dir = file.parent_path();
+  if (dir.empty()) dir = ".";
+  const fs::file_status dir_status = fs::status(dir, ec);
+  if (!fs::exists(dir_status)) return "directory '" + dir.string() + "' does not exist";
+  if (!fs::is_directory(dir_status)) return "'" + dir.string() + "' is not a directory";
+  const fs::file_status file_status = fs::status(file, ec);
+  if (fs::is_directory(file_status)) return "the path is a directory";
+  if (fs::exists(file_status)) {
+    if (::access(path.c_str(), W_OK) != 0) return "no permission to overwrite the existing file";
+  } else if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    return "no permission to create a file in directory '" + dir.string() + "'";
+  }
+  return "";
+}
+
+}  // namespace
+
+struct Hdf5Writer::Impl {
+  enum class State { created, begun, ended };
+
+  // One extendible (T, N, columns) float64 dataset.
+  struct Series {
+    Handle dataset;
+    hsize_t columns = 0;
+  };
+
+  std::string path;
+  State state = State::created;
+  Handle file;
+  Handle time;  // (T) float64
+  Handle step;  // (T) int64
+  Series position, orientation, velocity, angular_velocity;
+  hsize_t n_bodies = 0;
+  hsize_t n_frames = 0;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    const std::string stack = take_error_stack();
+    throw std::runtime_error("Hdf5Writer('" + path + "'): " + what + " failed" +
+                             (stack.empty() ? std::string() : ": " + stack));
+  }
+  hid_t check_id(hid_t id, const std::string& what) const {
+    if (id < 0) fail(what);
+    return id;
+  }
+  void check(herr_t status, const std::string& what) const {
+    if (status < 0) fail(what);
+  }
+
+  // --- building blocks -----------------------------------------------------------------------
+  // Object creation properties without modification times, so that the same run gives the same
+  // bytes.
+  Handle untimed(hid_t property_class) const {
+    Handle plist(check_id(H5Pcreate(property_class), "creating creation properties"), H5Pclose);
+    check(H5Pset_obj_track_times(plist.get(), 0), "setting creation properties");
+    return plist;
+  }
+  Handle group(hid_t parent, const std::string& name) const {
+    Handle gcpl = untimed(H5P_GROUP_CREATE);
+    return Handle(check_id(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                           "creating group '" + name + "'"),
+                  H5Gclose);
+  }
+  Handle simple_space(const std::vector<hsize_t>& dims, const hsize_t* maxdims = nullptr) const {
+    if (dims.empty()) return Handle(check_id(H5Screate(H5S_SCALAR), "creating a dataspace"), H5Sclose);
+    return Handle(check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims),
+                           "creating a dataspace"),
+                  H5Sclose);
+  }
+  // An attribute of shape `dims` (empty: scalar) from `data`.
+  void attribute(hid_t object, const std::string& name, hid_t file_type, hid_t mem_type,
+                 const std::vector<hsize_t>& dims, const void* data) const {
+    Handle space = simple_space(dims);
+    Handle attr(check_id(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         "creating attribute '" + name + "'"),
+                H5Aclose);
+    check(H5Awrite(attr.get(), mem_type, data), "writing attribute '" + name + "'");
+  }
+  void attr_double(hid_t object, const std::string& name, double value) const {
+    attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &value);
+  }
+  void attr_doubles(hid_t object, const std::string& name, const std::vector<hsize_t>& dims,
+                    const double* values) const {
+    attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, values);
+  }
+  void attr_int(hid_t object, const std::string& name, int value) const {
+    attribute(object, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}, &value);
+  }
+  // A scalar variable-length UTF-8 string (h5py reads it as str).
+  void attr_string(hid_t object, const std::string& name, const std::string& value) const {
+    Handle type(check_id(H5Tcopy(H5T_C_S1), "creating a string type"), H5Tclose);
+    check(H5Tset_size(type.get(), H5T_VARIABLE), "creating a string type");
+    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "creating a string type");
+    const char* text = value.c_str();
+    attribute(object, name, type.get(), type.get(), {}, &text);
+  }
+  // A fixed-size, contiguous dataset; a zero-size one is created and left unwritten.
+  void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
+               const std::vector<hsize_t>& dims, const void* data) const {
+    Handle space = simple_space(dims);
+    Handle dcpl = untimed(H5P_DATASET_CREATE);
+    Handle dset(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                    H5P_DEFAULT),
+                         "creating dataset '" + name + "'"),
+                H5Dclose);
+    hsize_t size = 1;
+    for (hsize_t d : dims) size *= d;
+    if (size > 0) check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                        "writing dataset '" + name + "'");
+  }
+  // An empty dataset of shape (0, inner...) extendible along the first axis, chunked.
+  Handle extendible(hid_t parent, const std::string& name, hid_t file_type, std::vector<hsize_t> inner,
+                    hsize_t element_bytes) const {
+    std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk;
+    for (hsize_t d : inner) {
+      dims.push_back(d);
+      maxdims.push_back(d);
+    }
+    // Chunk: whole rows of the innermost axis; the body axis split only for frames > 1 MiB;
+    // as many frames as make about 64 KiB (see kTargetChunkBytes).
+    hsize_t row_bytes = element_bytes;
+    for (std::size_t i = 1; i < inner.size(); ++i) row_bytes *= inner[i];
+    hsize_t frame_bytes = row_bytes;
+    std::vector<hsize_t> chunk_inner = inner;
+    if (!inner.empty()) {
+      // Split the rows into equal pieces of at most kMaxChunkBytes (no mostly empty edge chunk).
+      const hsize_t rows = std::max<hsize_t>(inner[0], 1);
+      const hsize_t max_rows = std::max<hsize_t>(1, kMaxChunkBytes / row_bytes);
+      const hsize_t pieces = (rows + max_rows - 1) / max_rows;
+      chunk_inner[0] = (rows + pieces - 1) / pieces;
+      frame_bytes = chunk_inner[0] * row_bytes;
+    }
+    const hsize_t frames = std::clamp<hsize_t>(kTargetChunkBytes / frame_bytes, 1, kMaxFramesPerChunk);
+    chunk.push_back(frames);
+    chunk.insert(chunk.end(), chunk_inner.begin(), chunk_inner.end());
+    // A zero-length axis (no bodies) cannot bound a chunk of length 1: let it grow instead.
+    for (std::size_t i = 1; i < maxdims.size(); ++i)
+      if (maxdims[i] == 0) maxdims[i] = H5S_UNLIMITED;
+
+    Handle space = simple_space(dims, maxdims.data());
+    Handle dcpl = untimed(H5P_DATASET_CREATE);
+    check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+          "setting the chunking of '" + name + "'");
+    return Handle(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                      H5P_DEFAULT),
+                           "creating dataset '" + name + "'"),
+                  H5Dclose);
+  }
+  // Grows `dset` to frame + 1 frames and writes `data` (one frame, packed) at `frame`.
+  void append(hid_t dset, const std::vector<hsize_t>& inner, hid_t mem_type, const void* data,
+              const std::string& name) const {
+    std::vector<hsize_t> dims{n_frames + 1}, start{n_frames}, count{1};
+    hsize_t size = 1;
+    for (hsize_t d : inner) {
+      dims.push_back(d);
+      start.push_back(0);
+      count.push_back(d);
+      size *= d;
+    }
+    check(H5Dset_extent(dset, dims.data()), "extending '" + name + "'");
+    if (size == 0) return;
+    Handle file_space(check_id(H5Dget_space(dset), "getting the dataspace of '" + name + "'"), H5Sclose);
+    check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+          "selecting a frame of '" + name + "'");
+    Handle mem_space = simple_space(count);
+    check(H5Dwrite(dset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
+          "writing a frame of '" + name + "'");
+  }
+  void append_series(const Series& s, const double* data, const std::string& name) const {
+    append(s.dataset.get(), {n_bodies, s.columns}, H5T_NATIVE_DOUBLE, data, name);
+  }
+
+  // Closes every object and the file; returns false if closing the file failed.
+  bool close_all() {
+    bool ok = true;
+    for (Handle* h : {&time, &step, &position.dataset, &orientation.dataset, &velocity.dataset,
+                      &angular_velocity.dataset})
+      if (h->reset() < 0) ok = false;
+    if (file.reset() < 0) ok = false;
+    state = State::ended;
+    return ok;
+  }
+
+  void write_scene(const World& world);
+};
+
+void Hdf5Writer::Impl::write_scene(const World& world) {
+  const hid_t root = file.get();
+  const auto& materials = world.materials();
+
+  // Root attributes.
+  attr_string(root, "format", "clumpdem-trajectory");
+  attr_int(root, "format_version", kFormatVersion);
+  attr_string(root, "units", "SI (m, kg, s, N, rad)");
+  attr_string(root, "orientation_convention", "(w, x, y, z), body (principal) frame to world");
+  attr_double(root, "time_step", world.dt());
+  const Vec3& g = world.gravity();
+  attr_doubles(root, "gravity", {3}, g.data());
+  // The skin in effect: world.skin, or the core's documented default (0.2 x the smallest member
+  // radius) when world.skin <= 0.
+  double skin = world.skin;
+  if (!(skin > 0.0)) {
+    double min_radius = std::numeric_limits<double>::infinity();
+    for (const auto& t : world.templates()) min_radius = std::min(min_radius, t->min_radius());
+    skin = std::isfinite(min_radius) ? 0.2 * min_radius : 0.0;
+  }
+  attr_double(root, "skin", skin);
+
+  // Materials.
+  {
+    Handle grp = group(root, "material");
+    for (std::size_t k = 0; k < materials.size(); ++k) {
+      const Material& m = materials[k];
+      Handle mg = group(grp.get(), std::to_string(k));
+      attr_double(mg.get(), "young_modulus", m.young_modulus);
+      attr_double(mg.get(), "poisson_ratio", m.poisson_ratio);
+      attr_double(mg.get(), "density", m.density);
+      attr_string(mg.get(), "name", m.name);
+    }
+  }
+
+  // Templates.
+  {
+    Handle grp = group(root, "template");
+    const auto& templates = world.templates();
+    for (std::size_t k = 0; k < templates.size(); ++k) {
+      const Template& t = *templates[k];
+      Handle tg = group(grp.get(), std::to_string(k));
+      const hsize_t n = static_cast<hsize_t>(t.n_spheres());
+      dataset(tg.get(), "sphere_centers", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+              n > 0 ? t.sphere_centers().front().data() : nullptr);
+      dataset(tg.get(), "sphere_radii", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n},
+              n > 0 ? t.sphere_radii().data() : nullptr);
+      attr_double(tg.get(), "mass", t.mass());
+      attr_doubles(tg.get(), "principal_inertia", {3}, t.principal_inertia().data());
+      double rotation[9];  // row-major: rotation[3 i + j] = R(i, j)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) rotation[3 * i + j] = t.input_rotation()(i, j);
+      attr_doubles(tg.get(), "input_rotation", {3, 3}, rotation);
+      attr_doubles(tg.get(), "input_center_of_mass", {3}, t.input_center_of_mass().data());
+      int material = -1;
+      for (std::size_t m = 0; m < materials.size(); ++m)
+        if (materials[m].id == t.material().id) material = static_cast<int>(m);
+      attr_int(tg.get(), "material", material);
+      attr_int(tg.get(), "n_spheres", t.n_spheres());
+    }
+  }
+
+  // Walls (zero-length datasets when there are none).
+  {
+    Handle grp = group(root, "wall");
+    const auto& walls = world.walls();
+    const hsize_t w = walls.size();
+    std::vector<double> point, normal;
+    std::vector<int> material;
+    for (const Wall& wall : walls) {
+      point.insert(point.end(), wall.point.data(), wall.point.data() + 3);
+      normal.insert(normal.end(), wall.normal.data(), wall.normal.data() + 3);
+      material.push_back(wall.material);
+    }
+    dataset(grp.get(), "point", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {w, 3}, point.data());
+    dataset(grp.get(), "normal", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {w, 3}, normal.data());
+    dataset(grp.get(), "material", H5T_STD_I32LE, H5T_NATIVE_INT, {w}, material.data());
+  }
+
+  // Interactions, one group per material pair.
+  {
+    Handle grp = group(root, "interaction");
+    for (const auto& [pair, inter] : world.interactions()) {
+      Handle ig = group(grp.get(), std::to_string(pair.first) + "_" + std::to_string(pair.second));
+      attr_int(ig.get(), "material_a", pair.first);
+      attr_int(ig.get(), "material_b", pair.second);
+      attr_double(ig.get(), "damping_ratio", inter.damping_ratio);
+      attr_double(ig.get(), "tangential_damping_ratio", inter.tangential_damping_ratio);
+      attr_double(ig.get(), "friction", inter.friction);
+      attr_int(ig.get(), "clamp_normal_force", inter.clamp_normal_force ? 1 : 0);
+      attr_double(ig.get(), "restitution", inter.restitution);
+    }
+  }
+
+  // Bodies: the fixed template index, and the per-frame series.
+  {
+    Handle grp = group(root, "body");
+    const std::vector<int>& tmpl = world.body_template();
+    dataset(grp.get(), "template", H5T_STD_I32LE, H5T_NATIVE_INT, {n_bodies}, tmpl.data());
+    position = Series{extendible(grp.get(), "position", H5T_IEEE_F64LE, {n_bodies, 3}, 8), 3};
+    orientation = Series{extendible(grp.get(), "orientation", H5T_IEEE_F64LE, {n_bodies, 4}, 8), 4};
+    velocity = Series{extendible(grp.get(), "velocity", H5T_IEEE_F64LE, {n_bodies, 3}, 8), 3};
+    angular_velocity = Series{extendible(grp.get(), "angular_velocity", H5T_IEEE_F64LE, {n_bodies, 3}, 8), 3};
+  }
+  step = extendible(root, "step", H5T_STD_I64LE, {}, 8);
+  time = extendible(root, "time", H5T_IEEE_F64LE, {}, 8);
+}
+
+Hdf5Writer::Hdf5Writer(std::string path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = std::move(path);
+  const std::string& p = impl_->path;
+  // Errors are reported through exceptions, not printed by the library.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+
+  // Create the file now, so that a bad path fails before the run, not at its first frame.
+  // Library version bounds: the 1.8 format (no superblock status flags, so a file that was never
+  // closed still opens; readable by HDF5 1.8 and later).
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18) < 0)
+    impl_->fail("creating file access properties");
+  // No modification times in object headers (the root group's included): same run, same bytes.
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  if (!fcpl.valid() || H5Pset_obj_track_times(fcpl.get(), 0) < 0) impl_->fail("creating file creation properties");
+  const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  if (file < 0) {
+    const std::string stack = take_error_stack();
+    const std::string reason = create_failure_reason(p);
+    throw std::invalid_argument("Hdf5Writer: cannot create file '" + p + "': " +
+                                (reason.empty() ? os_reason(stack) : reason));
+  }
+  impl_->file = Handle(file, H5Fclose);
+}
+
+Hdf5Writer::~Hdf5Writer() {
+  if (impl_ && impl_->state != Impl::State::ended) {
+    impl_->close_all();
+    H5Eclear2(H5E_DEFAULT);
+  }
+}
+
+const std::string& Hdf5Writer::path() const { return impl_->path; }
+
+void Hdf5Writer::begin(const World& world) {
+  Impl& im = *impl_;
+  if (im.state == Impl::State::ended)
+    throw std::runtime_error("Hdf5Writer('" + im.path + "'): begin() after end(); the file is closed");
+  if (im.state == Impl::State::begun)
+    throw std::runtime_error("Hdf5Writer('" + im.path + "'): begin() called twice; use one writer per run");
+  im.n_bodies = static_cast<hsize_t>(world.n_bodies());
+  im.write_scene(world);
+  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
+  im.state = Impl::State::begun;
+}
+
+void Hdf5Writer::write_frame(const World& world) {
+  Impl& im = *impl_;
+  if (im.state != Impl::State::begun)
+    throw std::runtime_error("Hdf5Writer('" + im.path + "'): write_frame() " +
+                             (im.state == Impl::State::created ? "before begin()" : "after end()"));
+  if (static_cast<hsize_t>(world.n_bodies()) != im.n_bodies)
+    throw std::runtime_error("Hdf5Writer('" + im.path + "'): the number of bodies changed from " +
+                             std::to_string(im.n_bodies) + " at begin() to " + std::to_string(world.n_bodies()) +
+                             "; a trajectory file holds a fixed set of bodies");
+  // Body data first, /step, then /time last: a reader that takes T from /time's length sees only
+  // complete frames, whatever the other extents are.
+  const double* none = nullptr;
+  auto packed = [&](const auto& v) { return v.empty() ? none : v.front().data(); };
+  im.append_series(im.position, packed(world.body_position()), "/body/position");
+  im.append_series(im.orientation, packed(world.body_orientation()), "/body/orientation");
+  im.append_series(im.velocity, packed(world.body_velocity()), "/body/velocity");
+  im.append_series(im.angular_velocity, packed(world.body_angular_velocity()), "/body/angular_velocity");
+  const std::int64_t step = world.step_count();
+  im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
+  const double t = world.time();
+  im.append(im.time.get(), {}, H5T_NATIVE_DOUBLE, &t, "/time");
+  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
+  ++im.n_frames;
+}
+
+void Hdf5Writer::end(const World& /*world*/) {
+  Impl& im = *impl_;
+  if (im.state == Impl::State::ended) return;
+  if (!im.close_all()) im.fail("closing the file");
+}
+
+}  // namespace clumpdem

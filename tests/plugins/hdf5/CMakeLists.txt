@@ -1,0 +1,7 @@
+# The test reads files back with the HDF5 C API, so it links HDF5 itself.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_executable(test_hdf5_writer test_hdf5_writer.cpp)
+target_link_libraries(test_hdf5_writer PRIVATE clumpdem::hdf5 hdf5::hdf5 GTest::gtest_main)
+target_compile_options(test_hdf5_writer PRIVATE -Wall -Wextra)
+# Prefixed so that `ctest -R hdf5` selects them.
+gtest_discover_tests(test_hdf5_writer TEST_PREFIX "hdf5." DISCOVERY_TIMEOUT 30)

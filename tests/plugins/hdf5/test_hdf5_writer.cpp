@@ -1,0 +1,557 @@
+// Tests of the HDF5 trajectory writer: the file is read back with the HDF5 C API and compared
+// exactly with the world's state at the frame times.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "clumpdem/hdf5_writer.hpp"
+#include "clumpdem/world.hpp"
+
+namespace {
+
+using namespace clumpdem;
+namespace fs = std::filesystem;
+
+// --- a writer that keeps the frames it is given, for comparison ------------------------------
+struct Snapshot {
+  double time;
+  long step;
+  std::vector<Vec3> position, velocity, angular_velocity;
+  std::vector<Quat> orientation;
+};
+
+class Recorder : public Writer {
+ public:
+  void begin(const World&) override { ++begun; }
+  void write_frame(const World& w) override {
+    frames.push_back({w.time(), w.step_count(), w.body_position(), w.body_velocity(), w.body_angular_velocity(),
+                      w.body_orientation()});
+  }
+  void end(const World&) override { ++ended; }
+  std::vector<Snapshot> frames;
+  int begun = 0, ended = 0;
+};
+
+// --- a scratch directory per test ------------------------------------------------------------
+class Hdf5WriterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::path(::testing::TempDir()) / "clumpdem_hdf5_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
+    for (const auto& e : fs::directory_iterator(dir_, ec)) fs::permissions(e.path(), fs::perms::owner_all, ec);
+    fs::remove_all(dir_, ec);
+  }
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// --- the scene: two materials, a box, single spheres and a two-sphere clump --------------------
+struct Scene {
+  Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
+  Material steel = Material::make(2e8, 0.25, 7800.0, "steel");
+  TemplatePtr ball = Template::sphere(0.01, glass);
+  TemplatePtr dimer;
+  std::unique_ptr<World> world = std::make_unique<World>(Vec3(0.0, 0.0, -9.81));
+
+  explicit Scene(bool walls = true) {
+    // A dimer given in a frame rotated 30 degrees about z from its principal axes.
+    const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
+    Mat3 r;
+    r << c, -s, 0, s, c, 0, 0, 0, 1;
+    MassProperties mp;
+    mp.mass = 2e-2;
+    mp.center_of_mass = Vec3(0.001, 0.002, 0.003);
+    mp.inertia = r * Vec3(1.0e-6, 2.0e-6, 2.5e-6).asDiagonal() * r.transpose();
+    const Vec3 axis = r.col(0) * 0.006;
+    dimer = Template::from_spheres({mp.center_of_mass - axis, mp.center_of_mass + axis}, {0.008, 0.008}, glass, mp);
+
+    World& w = *world;
+    w.set_interaction(glass, glass, Interaction::from_restitution(0.5, 0.3));
+    w.set_interaction(glass, steel, Interaction::from_restitution(0.8, 0.2, 0.1, true));
+    if (walls) w.add_box(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), steel);
+    w.add_body(ball, Vec3(0.03, 0.03, 0.02), quat_identity(), Vec3(0.1, 0.0, -0.2), Vec3(0.0, 3.0, 0.0));
+    w.add_body(ball, Vec3(0.05, 0.03, 0.02), quat_identity(), Vec3(-0.1, 0.0, 0.0));
+    w.add_body(dimer, Vec3(0.05, 0.06, 0.05), Quat(0.9, 0.1, 0.3, -0.2), Vec3(0.0, 0.05, 0.0),
+               Vec3(1.0, -2.0, 0.5));
+    w.add_body(ball, Vec3(0.07, 0.07, 0.012), quat_identity(), Vec3(0.0, 0.0, -0.5));
+    w.set_dt(1e-5);
+  }
+};
+
+// --- reading back with the HDF5 C API --------------------------------------------------------
+struct Array {
+  std::vector<hsize_t> dims;
+  std::vector<double> values;
+};
+
+std::vector<hsize_t> dims_of(hid_t space) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+Array read_doubles(hid_t file, const char* name) {
+  Array a;
+  const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+  EXPECT_GE(d, 0) << name;
+  if (d < 0) return a;
+  const hid_t t = H5Dget_type(d);
+  EXPECT_EQ(H5Tget_class(t), H5T_FLOAT) << name;
+  EXPECT_EQ(H5Tget_size(t), 8u) << name;
+  H5Tclose(t);
+  const hid_t s = H5Dget_space(d);
+  a.dims = dims_of(s);
+  a.values.resize(H5Sget_simple_extent_npoints(s));
+  if (!a.values.empty()) {
+    EXPECT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()), 0);
+  }
+  H5Sclose(s);
+  H5Dclose(d);
+  return a;
+}
+
+std::vector<long long> read_ints(hid_t file, const char* name, std::vector<hsize_t>* dims, size_t bytes) {
+  std::vector<long long> out;
+  const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+  EXPECT_GE(d, 0) << name;
+  if (d < 0) return out;
+  const hid_t t = H5Dget_type(d);
+  EXPECT_EQ(H5Tget_class(t), H5T_INTEGER) << name;
+  EXPECT_EQ(H5Tget_size(t), bytes) << name;
+  H5Tclose(t);
+  const hid_t s = H5Dget_space(d);
+  *dims = dims_of(s);
+  out.resize(H5Sget_simple_extent_npoints(s));
+  if (!out.empty()) {
+    EXPECT_GE(H5Dread(d, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), 0);
+  }
+  H5Sclose(s);
+  H5Dclose(d);
+  return out;
+}
+
+hid_t open_attr(hid_t file, const std::string& object, const char* name) {
+  const hid_t a = H5Aopen_by_name(file, object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << object << " @" << name;
+  return a;
+}
+
+std::vector<double> attr_doubles(hid_t file, const std::string& object, const char* name,
+                                 std::vector<hsize_t>* dims = nullptr) {
+  std::vector<double> out;
+  const hid_t a = open_attr(file, object, name);
+  if (a < 0) return out;
+  const hid_t s = H5Aget_space(a);
+  if (dims) *dims = dims_of(s);
+  out.resize(H5Sget_simple_extent_npoints(s));
+  EXPECT_GE(H5Aread(a, H5T_NATIVE_DOUBLE, out.data()), 0);
+  H5Sclose(s);
+  H5Aclose(a);
+  return out;
+}
+
+double attr_double(hid_t file, const std::string& object, const char* name) {
+  std::vector<hsize_t> dims;
+  const auto v = attr_doubles(file, object, name, &dims);
+  EXPECT_TRUE(dims.empty()) << name << " should be a scalar";
+  return v.empty() ? NAN : v[0];
+}
+
+long long attr_int(hid_t file, const std::string& object, const char* name) {
+  long long v = -12345;
+  const hid_t a = open_attr(file, object, name);
+  if (a < 0) return v;
+  const hid_t t = H5Aget_type(a);
+  EXPECT_EQ(H5Tget_class(t), H5T_INTEGER) << name;
+  H5Tclose(t);
+  EXPECT_GE(H5Aread(a, H5T_NATIVE_LLONG, &v), 0);
+  H5Aclose(a);
+  return v;
+}
+
+std::string attr_string(hid_t file, const std::string& object, const char* name) {
+  std::string out;
+  const hid_t a = open_attr(file, object, name);
+  if (a < 0) return out;
+  const hid_t t = H5Aget_type(a);
+  EXPECT_EQ(H5Tget_class(t), H5T_STRING);
+  EXPECT_TRUE(H5Tis_variable_str(t) > 0);
+  char* text = nullptr;
+  EXPECT_GE(H5Aread(a, t, &text), 0);
+  if (text) {
+    out = text;
+    H5free_memory(text);
+  }
+  H5Tclose(t);
+  H5Aclose(a);
+  return out;
+}
+
+// Frames in the file equal the recorded snapshots, bit for bit.
+void expect_frames(hid_t f, const std::vector<Snapshot>& frames, hsize_t n) {
+  const hsize_t t = frames.size();
+  const Array time = read_doubles(f, "/time");
+  ASSERT_EQ(time.dims, (std::vector<hsize_t>{t}));
+  std::vector<hsize_t> sdims;
+  const auto steps = read_ints(f, "/step", &sdims, 8);
+  ASSERT_EQ(sdims, (std::vector<hsize_t>{t}));
+  const Array x = read_doubles(f, "/body/position");
+  const Array q = read_doubles(f, "/body/orientation");
+  const Array v = read_doubles(f, "/body/velocity");
+  const Array w = read_doubles(f, "/body/angular_velocity");
+  ASSERT_EQ(x.dims, (std::vector<hsize_t>{t, n, 3}));
+  ASSERT_EQ(q.dims, (std::vector<hsize_t>{t, n, 4}));
+  ASSERT_EQ(v.dims, (std::vector<hsize_t>{t, n, 3}));
+  ASSERT_EQ(w.dims, (std::vector<hsize_t>{t, n, 3}));
+  for (hsize_t k = 0; k < t; ++k) {
+    const Snapshot& s = frames[k];
+    EXPECT_EQ(time.values[k], s.time) << "frame " << k;
+    EXPECT_EQ(steps[k], s.step) << "frame " << k;
+    for (hsize_t b = 0; b < n; ++b) {
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(x.values[(k * n + b) * 3 + c], s.position[b][c]) << "frame " << k << " body " << b;
+        EXPECT_EQ(v.values[(k * n + b) * 3 + c], s.velocity[b][c]) << "frame " << k << " body " << b;
+        EXPECT_EQ(w.values[(k * n + b) * 3 + c], s.angular_velocity[b][c]) << "frame " << k << " body " << b;
+      }
+      for (int c = 0; c < 4; ++c)
+        EXPECT_EQ(q.values[(k * n + b) * 4 + c], s.orientation[b][c]) << "frame " << k << " body " << b;
+    }
+  }
+}
+
+// Runs the scene with an Hdf5Writer and a Recorder side by side.
+std::vector<Snapshot> run_scene(Scene& scene, const std::shared_ptr<Writer>& h5, long steps, double every) {
+  auto rec = std::make_shared<Recorder>();
+  scene.world->add_writer(h5, every);
+  scene.world->add_writer(rec, every);
+  scene.world->step(steps);
+  return rec->frames;
+}
+
+// --------------------------------------------------------------------------------------------
+
+TEST_F(Hdf5WriterTest, WritesSceneAndFramesExactly) {
+  Scene scene;
+  World& w = *scene.world;
+  const std::string path = file("run.h5");
+  auto h5 = std::make_shared<Hdf5Writer>(path);
+  EXPECT_EQ(h5->path(), path);
+  const auto frames = run_scene(scene, h5, 2000, 2e-3);  // 0.02 s
+  ASSERT_GE(frames.size(), 5u);
+  w.close_writers();
+
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hsize_t n = w.n_bodies();
+  expect_frames(f, frames, n);
+
+  // Root attributes.
+  EXPECT_EQ(attr_string(f, "/", "format"), "clumpdem-trajectory");
+  EXPECT_EQ(attr_int(f, "/", "format_version"), 1);
+  EXPECT_EQ(attr_string(f, "/", "units"), "SI (m, kg, s, N, rad)");
+  EXPECT_EQ(attr_string(f, "/", "orientation_convention"), "(w, x, y, z), body (principal) frame to world");
+  EXPECT_EQ(attr_double(f, "/", "time_step"), w.dt());
+  EXPECT_EQ(attr_doubles(f, "/", "gravity"), (std::vector<double>{0.0, 0.0, -9.81}));
+  EXPECT_EQ(attr_double(f, "/", "skin"), 0.2 * 0.008);  // default: 0.2 x the smallest member radius
+
+  // Body templates.
+  std::vector<hsize_t> dims;
+  const auto tmpl = read_ints(f, "/body/template", &dims, 4);
+  ASSERT_EQ(dims, (std::vector<hsize_t>{n}));
+  for (hsize_t b = 0; b < n; ++b) EXPECT_EQ(tmpl[b], w.body_template()[b]);
+
+  // Templates.
+  ASSERT_EQ(w.templates().size(), 2u);
+  for (std::size_t k = 0; k < w.templates().size(); ++k) {
+    const Template& t = *w.templates()[k];
+    const std::string g = "/template/" + std::to_string(k);
+    const Array centers = read_doubles(f, (g + "/sphere_centers").c_str());
+    const Array radii = read_doubles(f, (g + "/sphere_radii").c_str());
+    const hsize_t ns = t.n_spheres();
+    ASSERT_EQ(centers.dims, (std::vector<hsize_t>{ns, 3}));
+    ASSERT_EQ(radii.dims, (std::vector<hsize_t>{ns}));
+    for (hsize_t i = 0; i < ns; ++i) {
+      EXPECT_EQ(radii.values[i], t.sphere_radii()[i]);
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(centers.values[i * 3 + c], t.sphere_centers()[i][c]);
+    }
+    EXPECT_EQ(attr_double(f, g, "mass"), t.mass());
+    EXPECT_EQ(attr_doubles(f, g, "principal_inertia"),
+              (std::vector<double>{t.principal_inertia()[0], t.principal_inertia()[1], t.principal_inertia()[2]}));
+    const auto rot = attr_doubles(f, g, "input_rotation", &dims);
+    ASSERT_EQ(dims, (std::vector<hsize_t>{3, 3}));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(rot[3 * i + j], t.input_rotation()(i, j)) << i << "," << j;
+    const Vec3& com = t.input_center_of_mass();
+    EXPECT_EQ(attr_doubles(f, g, "input_center_of_mass"), (std::vector<double>{com[0], com[1], com[2]}));
+    EXPECT_EQ(attr_int(f, g, "material"), 0);  // glass is the first material the world met
+    EXPECT_EQ(attr_int(f, g, "n_spheres"), t.n_spheres());
+  }
+  // The dimer's input frame is rotated: the row-major layout is checked on a non-symmetric matrix.
+  EXPECT_NE(w.templates()[1]->input_rotation()(0, 1), w.templates()[1]->input_rotation()(1, 0));
+
+  // Materials.
+  ASSERT_EQ(w.materials().size(), 2u);
+  for (std::size_t k = 0; k < w.materials().size(); ++k) {
+    const Material& m = w.materials()[k];
+    const std::string g = "/material/" + std::to_string(k);
+    EXPECT_EQ(attr_double(f, g, "young_modulus"), m.young_modulus);
+    EXPECT_EQ(attr_double(f, g, "poisson_ratio"), m.poisson_ratio);
+    EXPECT_EQ(attr_double(f, g, "density"), m.density);
+    EXPECT_EQ(attr_string(f, g, "name"), m.name);
+  }
+
+  // Walls.
+  const hsize_t nw = w.walls().size();
+  ASSERT_EQ(nw, 6u);
+  const Array wp = read_doubles(f, "/wall/point");
+  const Array wn = read_doubles(f, "/wall/normal");
+  const auto wm = read_ints(f, "/wall/material", &dims, 4);
+  ASSERT_EQ(wp.dims, (std::vector<hsize_t>{nw, 3}));
+  ASSERT_EQ(wn.dims, (std::vector<hsize_t>{nw, 3}));
+  ASSERT_EQ(dims, (std::vector<hsize_t>{nw}));
+  for (hsize_t i = 0; i < nw; ++i) {
+    EXPECT_EQ(wm[i], w.walls()[i].material);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(wp.values[i * 3 + c], w.walls()[i].point[c]);
+      EXPECT_EQ(wn.values[i * 3 + c], w.walls()[i].normal[c]);
+    }
+  }
+
+  // Interactions.
+  ASSERT_EQ(w.interactions().size(), 2u);
+  for (const auto& [pair, inter] : w.interactions()) {
+    const std::string g = "/interaction/" + std::to_string(pair.first) + "_" + std::to_string(pair.second);
+    EXPECT_EQ(attr_int(f, g, "material_a"), pair.first);
+    EXPECT_EQ(attr_int(f, g, "material_b"), pair.second);
+    EXPECT_EQ(attr_double(f, g, "damping_ratio"), inter.damping_ratio);
+    EXPECT_EQ(attr_double(f, g, "tangential_damping_ratio"), inter.tangential_damping_ratio);
+    EXPECT_EQ(attr_double(f, g, "friction"), inter.friction);
+    EXPECT_EQ(attr_int(f, g, "clamp_normal_force"), inter.clamp_normal_force ? 1 : 0);
+    EXPECT_EQ(attr_double(f, g, "restitution"), inter.restitution);
+  }
+  EXPECT_EQ(attr_double(f, "/interaction/0_1", "restitution"), 0.8);
+  EXPECT_EQ(attr_int(f, "/interaction/0_1", "clamp_normal_force"), 1);
+  EXPECT_EQ(attr_double(f, "/interaction/0_1", "tangential_damping_ratio"), 0.1);
+
+  EXPECT_GE(H5Fclose(f), 0);
+}
+
+TEST_F(Hdf5WriterTest, ZeroWallsGiveZeroLengthDatasets) {
+  Scene scene(/*walls=*/false);
+  const std::string path = file("nowalls.h5");
+  auto h5 = std::make_shared<Hdf5Writer>(path);
+  const auto frames = run_scene(scene, h5, 30, 1e-4);
+  scene.world->close_writers();
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  expect_frames(f, frames, scene.world->n_bodies());
+  EXPECT_EQ(read_doubles(f, "/wall/point").dims, (std::vector<hsize_t>{0, 3}));
+  EXPECT_EQ(read_doubles(f, "/wall/normal").dims, (std::vector<hsize_t>{0, 3}));
+  std::vector<hsize_t> dims;
+  read_ints(f, "/wall/material", &dims, 4);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{0}));
+  H5Fclose(f);
+}
+
+TEST_F(Hdf5WriterTest, SkinAndTimeStepAsSet) {
+  Scene scene;
+  scene.world->skin = 0.003;
+  scene.world->set_dt(2e-5);
+  const std::string path = file("skin.h5");
+  auto h5 = std::make_shared<Hdf5Writer>(path);
+  run_scene(scene, h5, 10, 1e-4);
+  scene.world->close_writers();
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(attr_double(f, "/", "skin"), 0.003);
+  EXPECT_EQ(attr_double(f, "/", "time_step"), 2e-5);
+  H5Fclose(f);
+}
+
+TEST_F(Hdf5WriterTest, SameRunGivesSameBytes) {
+  // No timestamps and no uninitialised bytes in the file: a repeated run is byte-identical.
+  std::vector<std::string> contents;
+  for (int k = 0; k < 2; ++k) {
+    Scene scene;
+    const std::string path = file("same" + std::to_string(k) + ".h5");
+    run_scene(scene, std::make_shared<Hdf5Writer>(path), 500, 1e-4);
+    scene.world->close_writers();
+    std::ifstream in(path, std::ios::binary);
+    contents.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (k == 0) ::sleep(1);  // so that a timestamp, if one were written, would differ
+  }
+  ASSERT_GT(contents[0].size(), 0u);
+  EXPECT_TRUE(contents[0] == contents[1]) << "the two files differ";
+}
+
+TEST_F(Hdf5WriterTest, BadPathIsInvalidArgument) {
+  auto expect_invalid = [](const std::string& path, const std::string& reason) {
+    try {
+      Hdf5Writer w(path);
+      ADD_FAILURE() << "no exception for " << path;
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
+      EXPECT_NE(msg.find(reason), std::string::npos) << msg;
+    }
+  };
+  expect_invalid(file("missing/dir/run.h5"), "does not exist");
+  expect_invalid(dir_.string(), "is a directory");
+  {
+    std::FILE* plain = std::fopen(file("plain.txt").c_str(), "w");
+    ASSERT_NE(plain, nullptr);
+    std::fclose(plain);
+  }
+  expect_invalid(file("plain.txt/run.h5"), "not a directory");
+  expect_invalid("", "empty");
+}
+
+TEST_F(Hdf5WriterTest, NoPermissionIsInvalidArgument) {
+  const fs::path locked = dir_ / "locked";
+  fs::create_directory(locked);
+  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+  if (::access(locked.c_str(), W_OK) == 0) GTEST_SKIP() << "running with privileges that ignore permissions";
+  const std::string path = (locked / "run.h5").string();
+  try {
+    Hdf5Writer w(path);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("no permission"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(Hdf5WriterTest, ConstructorCreatesTheFile) {
+  const std::string path = file("early.h5");
+  {
+    std::FILE* old = std::fopen(path.c_str(), "w");
+    ASSERT_NE(old, nullptr);
+    std::fputs("not an HDF5 file", old);
+    std::fclose(old);
+  }
+  Hdf5Writer w(path);  // truncates
+  EXPECT_GT(H5Fis_hdf5(path.c_str()), 0);
+}
+
+TEST_F(Hdf5WriterTest, ChangedBodyCountThrows) {
+  Scene a, b;
+  b.world->add_body(b.ball, Vec3(0.08, 0.02, 0.08));
+  Hdf5Writer w(file("count.h5"));
+  EXPECT_THROW(w.write_frame(*a.world), std::runtime_error);  // before begin
+  w.begin(*a.world);
+  EXPECT_THROW(w.begin(*a.world), std::runtime_error);
+  w.write_frame(*a.world);
+  try {
+    w.write_frame(*b.world);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("number of bodies"), std::string::npos) << e.what();
+  }
+  w.write_frame(*a.world);  // the failed frame left nothing behind
+  w.end(*a.world);
+  EXPECT_THROW(w.write_frame(*a.world), std::runtime_error);  // after end
+
+  const hid_t f = H5Fopen(file("count.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(read_doubles(f, "/time").dims, (std::vector<hsize_t>{2}));
+  EXPECT_EQ(read_doubles(f, "/body/position").dims, (std::vector<hsize_t>{2, 4, 3}));
+  H5Fclose(f);
+}
+
+TEST_F(Hdf5WriterTest, DestructorClosesTheFile) {
+  Scene scene;
+  const std::string path = file("dtor.h5");
+  std::vector<Snapshot> frames;
+  {
+    auto h5 = std::make_shared<Hdf5Writer>(path);
+    Recorder rec;
+    h5->begin(*scene.world);
+    for (int k = 0; k < 3; ++k) {
+      h5->write_frame(*scene.world);
+      rec.write_frame(*scene.world);
+      scene.world->step(5);
+    }
+    frames = rec.frames;
+  }  // no end()
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  expect_frames(f, frames, scene.world->n_bodies());
+  H5Fclose(f);
+}
+
+// A run that stops without closing the file (crash, kill): the file opens with default
+// properties and holds every frame written before the stop.
+enum class Stop { exit, kill, abort };
+
+void early_stop(const std::string& path, Stop how) {
+  constexpr long kSteps = 300;
+  constexpr double kEvery = 2e-4;  // 20 steps per frame
+  // The reference: the same (deterministic) run in this process, recorded in memory.
+  std::vector<Snapshot> frames;
+  {
+    Scene scene;
+    auto rec = std::make_shared<Recorder>();
+    scene.world->add_writer(rec, kEvery);
+    scene.world->step(kSteps);
+    frames = rec->frames;
+  }
+  ASSERT_GE(frames.size(), 10u);
+
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // Child: write, then stop without ending the writer or running any destructor.
+    Scene* scene = new Scene;
+    auto* h5 = new std::shared_ptr<Hdf5Writer>(std::make_shared<Hdf5Writer>(path));
+    scene->world->add_writer(*h5, kEvery);
+    scene->world->step(kSteps);
+    if (how == Stop::kill) ::raise(SIGKILL);
+    if (how == Stop::abort) {
+      const rlimit no_core{0, 0};
+      ::setrlimit(RLIMIT_CORE, &no_core);
+      std::signal(SIGABRT, SIG_DFL);
+      std::abort();
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  if (how == Stop::exit) {
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  } else {
+    ASSERT_TRUE(WIFSIGNALED(status)) << status;
+  }
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << "a file that was never closed does not open";
+  expect_frames(f, frames, 4);
+  EXPECT_GE(H5Fclose(f), 0);
+}
+
+TEST_F(Hdf5WriterTest, EarlyExitLeavesReadableFile) { early_stop(file("exit.h5"), Stop::exit); }
+TEST_F(Hdf5WriterTest, KillLeavesReadableFile) { early_stop(file("kill.h5"), Stop::kill); }
+TEST_F(Hdf5WriterTest, AbortLeavesReadableFile) { early_stop(file("abort.h5"), Stop::abort); }
+
+}  // namespace
