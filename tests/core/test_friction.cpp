@@ -21,7 +21,7 @@ TEST(Friction, SlidingSphereStartsRollingAtAnalyticTime) {
   const Material floor = Material::rigid("floor");
   World world(Vec3(0, 0, -g));
   world.add_plane(Vec3::Zero(), Vec3::UnitZ(), floor);
-  // e = 0.5 (zeta_n = zeta_t = 0.215) damps any residual vertical motion and, after the
+  // e = 0.5 (zeta_n = zeta_t = 0.197) damps any residual vertical motion and, after the
   // transition, the oscillation of the tangential spring.
   world.set_interaction(ball, floor, Interaction::from_restitution(0.5, mu));
   const double m = rho * 4.0 / 3.0 * M_PI * r * r * r;
@@ -190,7 +190,7 @@ void check_unclamped(const ObliqueResult& o) {
 }
 
 TEST(Friction, ObliqueImpactGrossSlidingWithTangentialDamping) {
-  check_unclamped(oblique(-1.0, false, "oblique_zeta_t_eq_zeta_n"));  // zeta_t = zeta_n = 0.113
+  check_unclamped(oblique(-1.0, false, "oblique_zeta_t_eq_zeta_n"));  // zeta_t = zeta_n = 0.103
 }
 
 TEST(Friction, ObliqueImpactGrossSlidingWithoutTangentialDamping) {

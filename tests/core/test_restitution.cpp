@@ -67,7 +67,9 @@ TEST(Restitution, UnclampedMatchesRequested) {
         note(tag(wall, e, v, false) + "_dt_tc1600", ef);
         EXPECT_NEAR(em, e, 1e-3) << (wall ? "wall" : "pair") << " v=" << v << " e=" << e;
         EXPECT_NEAR(ef, e, 3e-4) << (wall ? "wall" : "pair") << " v=" << v << " e=" << e;
-        if (std::abs(em - e) > 1e-5) EXPECT_LT(std::abs(ef - e), 0.5 * std::abs(em - e));
+        if (std::abs(em - e) > 1e-5) {
+          EXPECT_LT(std::abs(ef - e), 0.5 * std::abs(em - e));
+        }
       }
 }
 
