@@ -279,6 +279,8 @@ void World::prepare() {
   }
   // Forces at the current state, for the first half kick.
   if (!forces_valid_) {
+    contact_velocity_ = velocity_;
+    contact_angular_velocity_ = angular_velocity_;
     update_spheres();
     if (needs_rebuild()) rebuild_neighbors();
     compute_forces();
@@ -292,11 +294,14 @@ void World::step(long n) {
   prepare();
   const double h = dt();
   for (long s = 0; s < n; ++s) {
-    // Half kick (translation, angular momentum) and drift (position, paper's quaternion leapfrog).
+    // Half kick (translation, angular momentum) and drift (position, quaternion leapfrog of
+    // Karavaev, Kopysov & Sarmakeeva 2015, section 2, after Fincham 1992, Mol. Simul. 8:165;
+    // arranged as velocity Verlet, docs/method.md "Integrator").
     for (int b = 0; b < n_bodies(); ++b) {
       const Template& t = *templates_[body_template_[b]];
       const Vec3& inertia = t.principal_inertia();
-      velocity_[b] += (force_[b] / t.mass() + gravity_) * (0.5 * h);
+      const Vec3 accel = force_[b] / t.mass() + gravity_;
+      velocity_[b] += accel * (0.5 * h);
       const Vec3 l_now = angular_momentum_[b];
       const Vec3 l_half = l_now + torque_[b] * (0.5 * h);
       const Quat q = orientation_[b];
@@ -306,10 +311,12 @@ void World::step(long n) {
       const Vec3 wb_half = (quat_to_matrix(q_half).transpose() * l_half).cwiseQuotient(inertia);
       orientation_[b] = advance_quat(q, q_half, wb_half, h);
       angular_momentum_[b] = l_half;
-      angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half, inertia);
       position_[b] += velocity_[b] * h;
+      // Velocities for the forces at t + h, extrapolated with the forces at t (second order).
+      contact_velocity_[b] = velocity_[b] + accel * (0.5 * h);
+      contact_angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half + torque_[b] * (0.5 * h), inertia);
     }
-    // Spheres, neighbour lists, forces at t + h (with the half-step velocities).
+    // Spheres, neighbour lists, forces at t + h.
     update_spheres();
     if (needs_rebuild()) rebuild_neighbors();
     compute_forces();
@@ -460,7 +467,7 @@ void World::compute_forces() {
   torque_ = external_torque_;
 
   auto surface_velocity = [&](int body, const Vec3& p) {
-    return Vec3(velocity_[body] + angular_velocity_[body].cross(p - position_[body]));
+    return Vec3(contact_velocity_[body] + contact_angular_velocity_[body].cross(p - position_[body]));
   };
   auto body_mass = [&](int body) { return templates_[body_template_[body]]->mass(); };
   auto sphere_material = [&](int s) { return template_material_[body_template_[sphere_body_[s]]]; };

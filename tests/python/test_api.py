@@ -202,3 +202,23 @@ def test_quickstart_runs(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "quickstart.h5").exists()
+
+
+def test_run_releases_the_gil(soft, steel):
+    import threading
+    import time as _time
+
+    w = make_world(soft, steel)
+    ball = cd.Template.sphere(radius=0.03, material=soft)
+    for k in range(20):
+        w.add_body(ball, position=(-1 + 0.1 * k, 0, 0.5))
+    w.dt = 1e-5
+    ticks = []
+    th = threading.Thread(target=w.run, kwargs=dict(duration=2.0, progress=False))
+    th.start()
+    while th.is_alive():
+        ticks.append(_time.perf_counter())
+        _time.sleep(0.001)
+    th.join()
+    # The main thread kept running while the world stepped.
+    assert w.step_count == 200000 and len(ticks) > 20

@@ -63,7 +63,8 @@ ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi);
 double hertz_contact_time(double e_star, double r_star, double m_star, double v);
 double hertz_max_overlap(double e_star, double r_star, double m_star, double v);
 
-// Rayleigh time of a sphere, s: pi r sqrt(rho / G) / (0.1631 nu + 0.8766) (method.md section 4).
+// Rayleigh time of a sphere, s: pi r sqrt(rho / G) / (0.1631 nu + 0.8766) (method.md section 4;
+// Thornton & Randall 1988; Li, Xu & Thornton 2005, Powder Technol. 160:219).
 double rayleigh_time(double radius, double density, double shear_modulus, double poisson_ratio);
 
 }  // namespace clumpdem

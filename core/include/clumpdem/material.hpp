@@ -31,7 +31,7 @@ struct Interaction {
   double damping_ratio = 0.0;             // zeta_n, >= 0
   double tangential_damping_ratio = 0.0;  // zeta_t, >= 0
   double friction = 0.0;                  // Coulomb mu, >= 0
-  bool clamp_normal_force = false;        // F_n >= 0 if true (default: off, see docs/contact-model.md)
+  bool clamp_normal_force = false;        // F_n >= 0 if true (default: off, see docs/method.md)
   double restitution = -1.0;              // the e it was made from, or -1 if given as zeta
 
   // From a coefficient of restitution e in (0, 1]: zeta_n from the EDEM/LIGGGHTS relation,

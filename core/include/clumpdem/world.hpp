@@ -166,6 +166,8 @@ class World {
   std::vector<Quat> orientation_;
   std::vector<Vec3> force_, torque_, external_force_, external_torque_;
   std::vector<int> body_first_sphere_;
+  // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
+  std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
   // Pose at the last neighbour rebuild.
   std::vector<Vec3> rebuild_position_;
   std::vector<Quat> rebuild_orientation_;

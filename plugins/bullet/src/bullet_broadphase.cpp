@@ -69,6 +69,92 @@ constexpr double kShrink = 32.0;
 constexpr std::size_t kMinCapacity = 64;
 constexpr std::size_t kMaxCapacity = std::size_t{1} << 30;
 
+// bt32BitAxisSweep3 that can fill an empty instance in one go. Bullet inserts a handle by
+// shifting its edges down three sorted lists: O(n) a handle, O(n^2) for a scene (7 s for
+// 20 000 boxes). load() sorts each list once and finds the first pairs with one sweep,
+// O(n log n + candidates), leaving the state that one-at-a-time insertion would (up to the
+// order of equal edges, which no overlap test depends on: a min is even, a max odd).
+class LoadableSweep3 : public bt32BitAxisSweep3 {
+ public:
+  using bt32BitAxisSweep3::bt32BitAxisSweep3;
+  // Adds a handle for each box, index k's user pointer index_to_user(k), and appends it to
+  // `proxies`. The broadphase must be empty and have room for every box.
+  void load(const std::vector<btVector3>& lower, const std::vector<btVector3>& upper,
+            std::vector<btBroadphaseProxy*>& proxies);
+};
+
+void LoadableSweep3::load(const std::vector<btVector3>& lower, const std::vector<btVector3>& upper,
+                          std::vector<btBroadphaseProxy*>& proxies) {
+  const unsigned n = static_cast<unsigned>(lower.size());
+  if (m_numHandles != 0 || n + 1 > m_maxHandles) fail("BulletBroadPhase: internal error, sweep and prune not empty");
+
+  // Handles 1..n, set up as addHandle would; quantised corners, min even and max odd.
+  std::vector<unsigned> qmin(3 * std::size_t{n}), qmax(3 * std::size_t{n});
+  for (unsigned i = 0; i < n; ++i) {
+    const unsigned id = allocHandle();
+    Handle* handle = getHandle(id);
+    handle->m_uniqueId = static_cast<int>(id);
+    handle->m_clientObject = index_to_user(static_cast<int>(i));
+    handle->m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
+    handle->m_collisionFilterMask = btBroadphaseProxy::AllFilter;
+    handle->m_aabbMin = lower[i];
+    handle->m_aabbMax = upper[i];
+    handle->m_dbvtProxy = nullptr;
+    quantize(&qmin[3 * std::size_t{i}], lower[i], 0);
+    quantize(&qmax[3 * std::size_t{i}], upper[i], 1);
+    proxies.push_back(handle);
+  }
+
+  // Each axis: the 2n edges sorted by position, between the sentinels at 0 and 2n + 1.
+  std::vector<Edge> edges(2 * std::size_t{n});
+  unsigned spread[3];
+  for (int axis = 0; axis < 3; ++axis) {
+    for (unsigned i = 0; i < n; ++i) {
+      edges[2 * std::size_t{i}] = Edge{qmin[3 * std::size_t{i} + axis], i + 1};
+      edges[2 * std::size_t{i} + 1] = Edge{qmax[3 * std::size_t{i} + axis], i + 1};
+    }
+    std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) {
+      return a.m_pos != b.m_pos ? a.m_pos < b.m_pos : a.m_handle < b.m_handle;
+    });
+    Edge* list = m_pEdges[axis];
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+      const unsigned at = static_cast<unsigned>(k + 1);
+      list[at] = edges[k];
+      Handle* handle = getHandle(edges[k].m_handle);
+      if (edges[k].IsMax())
+        handle->m_maxEdges[axis] = at;
+      else
+        handle->m_minEdges[axis] = at;
+    }
+    list[2 * n + 1] = Edge{m_handleSentinel, 0};
+    m_pHandles[0].m_maxEdges[axis] = 2 * n + 1;
+    spread[axis] = n > 0 ? edges.back().m_pos - edges.front().m_pos : 0;
+  }
+
+  // The first pairs: sweep the axis the boxes spread most along, test the other two.
+  const int sweep = spread[0] >= spread[1] ? (spread[0] >= spread[2] ? 0 : 2) : (spread[1] >= spread[2] ? 1 : 2);
+  std::vector<unsigned> active;        // handles whose interval on `sweep` is open
+  std::vector<unsigned> slot(n + 1);   // each active handle's place in `active`
+  const Edge* list = m_pEdges[sweep];
+  for (unsigned k = 1; k <= 2 * n; ++k) {
+    const unsigned id = list[k].m_handle;
+    if (list[k].IsMax()) {
+      const unsigned last = active.back();
+      active[slot[id]] = last;
+      slot[last] = slot[id];
+      active.pop_back();
+    } else {
+      Handle* a = getHandle(id);
+      for (unsigned other : active) {
+        Handle* b = getHandle(other);
+        if (testOverlap2D(a, b, (sweep + 1) % 3, (sweep + 2) % 3)) m_pairCache->addOverlappingPair(a, b);
+      }
+      slot[id] = static_cast<unsigned>(active.size());
+      active.push_back(id);
+    }
+  }
+}
+
 }  // namespace
 
 struct BulletBroadPhase::Impl {
@@ -88,6 +174,7 @@ struct BulletBroadPhase::Impl {
   btCollisionDispatcher dispatcher;
   // Declared after the dispatcher, so destroyed before it.
   std::unique_ptr<btBroadphaseInterface> broadphase;
+  LoadableSweep3* sap = nullptr;  // the same object, when sweep and prune
   // One proxy per box index, owned by the broadphase.
   std::vector<btBroadphaseProxy*> proxies;
   // Scratch: this call's boxes as given to Bullet (corners sorted per axis), m.
@@ -108,8 +195,9 @@ void BulletBroadPhase::Impl::create_broadphase() {
     broadphase.reset(dbvt);
   } else {
     // No ray-cast accelerator: it would mirror every proxy in a second (dbvt) broadphase.
-    broadphase.reset(new bt32BitAxisSweep3(world_min, world_max, static_cast<unsigned>(capacity),
-                                           nullptr, /*disableRaycastAccelerator=*/true));
+    sap = new LoadableSweep3(world_min, world_max, static_cast<unsigned>(capacity), nullptr,
+                             /*disableRaycastAccelerator=*/true);
+    broadphase.reset(sap);
   }
 }
 
@@ -133,6 +221,7 @@ void BulletBroadPhase::Impl::destroy_broadphase() {
   held_lower.clear();
   held_upper.clear();
   broadphase.reset();
+  sap = nullptr;
 }
 
 void BulletBroadPhase::Impl::fit_world(const Vec3& scene_lo, const Vec3& scene_hi, std::size_t n) {
@@ -184,6 +273,13 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
   if (n == 0) return;
   if (kind == Kind::sweep_and_prune) fit_world(scene_lo, scene_hi, boxes.size());
   if (!broadphase) create_broadphase();
+
+  // A new sweep and prune: all boxes at once.
+  if (sap && proxies.empty()) {
+    sap->load(lower, upper, proxies);
+    held_lower = lower;
+    held_upper = upper;
+  }
 
   // Move the proxies whose boxes changed, then add one for each new box.
   const int existing = static_cast<int>(proxies.size());
