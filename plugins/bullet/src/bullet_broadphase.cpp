@@ -1,22 +1,30 @@
 // BulletBroadPhase: Bullet's broadphases as candidate generators, made exact by overlaps().
 //
 // How the result is made to equal BruteForceBroadPhase's exactly (closed intervals):
-// - Bullet must never miss a true pair. Both broadphases are conservative for boxes given
-//   as exact doubles (double-precision build, no conversion): btDbvtBroadphase tests its
-//   leaf volumes with closed comparisons (a.min <= b.max, generic code, no SSE in double),
-//   and its leaf volumes always contain the box (no margin: DBVT_BP_MARGIN is not defined
-//   and the velocity prediction is 0). bt32BitAxisSweep3 quantises a min down to an even
-//   integer and a max up to an odd one through monotone floating-point steps, so
-//   a.min <= b.max (touching included) gives qmin(a) < qmax(b); a box outside the world
-//   bounds is clamped, which only adds candidates. No padding of the boxes is needed.
-// - Bullet may report pairs that do not overlap: sweep and prune through quantisation,
-//   the dbvt through stale pairs (it removes pairs whose leaves have parted only in its
-//   clean-up pass, 10% of the cache a call by default; set to 100% here so the cache stays
-//   small). Every candidate is therefore tested with overlaps() on the caller's boxes.
+// - Bullet never misses a true pair. Both broadphases are conservative for boxes given as
+//   doubles (double-precision build): btDbvtBroadphase tests its leaf volumes with closed
+//   comparisons (a.min <= b.max; generic code, no SSE in double) and a leaf always
+//   contains its box (grown by a margin, never shrunk below the box). bt32BitAxisSweep3
+//   quantises a min down to an even integer and a max up to an odd one through monotone
+//   floating-point steps, so a.min <= b.max (touching included) gives qmin(a) < qmax(b);
+//   a box outside the world bounds is clamped, which only adds candidates. The dbvt's
+//   coordinates are scaled by a power of two, which is exact. No padding is needed.
+// - Bullet does report pairs that do not overlap: sweep and prune those closer than its
+//   quantum, the dbvt those whose fat leaves overlap, and pairs whose leaves parted but
+//   which its clean-up pass has not reached yet (10% of the cache a call by default, 100%
+//   here so the cache stays small). So every candidate is tested with overlaps() on the
+//   caller's own boxes, which also drops stale pairs.
 // - An inverted box (lower > upper on an axis) is given to Bullet with its corners sorted,
 //   a superset of what overlaps() accepts for it, so it too matches the brute force.
 // Pairs come out sorted by (i, j), independent of Bullet's internal order, so results do
 // not depend on the broadphase chosen or on when the sweep-and-prune bounds were refitted.
+//
+// dbvt margin: this Bullet (3.24) grows a moved leaf by gDbvtMargin, 0.05 *units*, fixed.
+// For millimetre grains that covers whole scenes (thousands of candidates a pair), and
+// refitting leaves exactly (setAabbForceUpdate) costs a tree reinsertion per box per call.
+// Instead Bullet's units are metres times a power of two chosen so the margin is about a
+// tenth of the median box half-size: a box then moves several calls before its leaf is
+// refitted, for about 1.3 candidates a pair.
 #include "clumpdem/bullet_broadphase.hpp"
 
 #include <algorithm>
@@ -39,9 +47,6 @@
 static_assert(sizeof(btScalar) == sizeof(double),
               "clumpdem needs Bullet's double-precision build (BT_USE_DOUBLE_PRECISION)");
 
-#ifdef BENCH_STATS
-long long g_bench_candidates = 0;
-#endif
 namespace clumpdem {
 
 namespace {
@@ -53,6 +58,7 @@ int user_to_index(const btBroadphaseProxy* proxy) {
 }
 
 btVector3 to_bt(const Vec3& v) { return btVector3(v[0], v[1], v[2]); }
+bool finite(const btVector3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 
 // The dispatcher only frees narrowphase algorithms, which these pairs never have: tiny pools.
 btDefaultCollisionConstructionInfo small_pools() {
@@ -155,6 +161,23 @@ void LoadableSweep3::load(const std::vector<btVector3>& lower, const std::vector
   }
 }
 
+// dbvt: Bullet units per metre, a power of two (so scaling is exact), that makes Bullet's
+// leaf margin gDbvtMargin about kMarginFraction of the median box half-size.
+constexpr double kMarginFraction = 0.1;
+double dbvt_scale(const std::vector<btVector3>& lower, const std::vector<btVector3>& upper) {
+  std::vector<double> half(lower.size());  // largest half-size of each box, m
+  for (std::size_t i = 0; i < lower.size(); ++i) {
+    const btVector3 size = upper[i] - lower[i];
+    half[i] = 0.5 * std::max({size.x(), size.y(), size.z()});
+  }
+  if (half.empty() || !(gDbvtMargin > 0)) return 1.0;
+  std::nth_element(half.begin(), half.begin() + half.size() / 2, half.end());
+  const double median = half[half.size() / 2];
+  if (!(median > 0) || !std::isfinite(median)) return 1.0;
+  const double exponent = std::round(std::log2(gDbvtMargin / (kMarginFraction * median)));
+  return std::ldexp(1.0, static_cast<int>(std::clamp(exponent, -200.0, 200.0)));
+}
+
 }  // namespace
 
 struct BulletBroadPhase::Impl {
@@ -175,11 +198,15 @@ struct BulletBroadPhase::Impl {
   // Declared after the dispatcher, so destroyed before it.
   std::unique_ptr<btBroadphaseInterface> broadphase;
   LoadableSweep3* sap = nullptr;  // the same object, when sweep and prune
+  // Bullet units per metre: 1 for sweep and prune, dbvt_scale() for the dbvt, chosen
+  // when there were scale_count boxes.
+  double scale = 1.0;
+  std::size_t scale_count = 0;
   // One proxy per box index, owned by the broadphase.
   std::vector<btBroadphaseProxy*> proxies;
-  // Scratch: this call's boxes as given to Bullet (corners sorted per axis), m.
+  // Scratch: this call's boxes as given to Bullet (corners sorted per axis), Bullet units.
   std::vector<btVector3> lower, upper;
-  // The boxes Bullet holds, one per proxy, m.
+  // The boxes Bullet holds, one per proxy, Bullet units.
   std::vector<btVector3> held_lower, held_upper;
   // Sweep and prune: world bounds of the current broadphase, m, and its handle count.
   btVector3 world_min{0, 0, 0}, world_max{0, 0, 0};
@@ -251,7 +278,7 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
   if (boxes.size() > static_cast<std::size_t>(INT_MAX)) fail("BulletBroadPhase: ", boxes.size(), " boxes is too many");
   const int n = static_cast<int>(boxes.size());
 
-  // Check and convert every box before touching Bullet's state.
+  // Check and convert every box, in metres, before touching Bullet's state.
   lower.resize(boxes.size());
   upper.resize(boxes.size());
   Vec3 scene_lo = Vec3::Constant(std::numeric_limits<double>::infinity());
@@ -271,7 +298,31 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
   // Bodies are only ever appended; a shorter list is a new scene.
   if (boxes.size() < proxies.size()) destroy_broadphase();
   if (n == 0) return;
-  if (kind == Kind::sweep_and_prune) fit_world(scene_lo, scene_hi, boxes.size());
+  if (kind == Kind::sweep_and_prune) {
+    fit_world(scene_lo, scene_hi, boxes.size());
+  } else {
+    // The dbvt in its own units (see the top of this file). The scale is chosen when the
+    // tree is built and checked again each time the boxes double (walls first, grains
+    // later); the tree is rebuilt if it is off by 4 or more.
+    if (broadphase && boxes.size() >= 2 * scale_count) {
+      const double fresh = dbvt_scale(lower, upper);
+      if (fresh >= 4 * scale || fresh <= scale / 4)
+        destroy_broadphase();
+      else
+        scale_count = boxes.size();
+    }
+    if (!broadphase) {
+      scale = dbvt_scale(lower, upper);
+      scale_count = boxes.size();
+    }
+    for (int i = 0; i < n; ++i) {
+      lower[i] *= scale;
+      upper[i] *= scale;
+      if (!finite(lower[i]) || !finite(upper[i]))
+        fail("BulletBroadPhase: box ", i, " is too far out for the dbvt's scale ", scale, ": lower ",
+             fmt(boxes[i].lower), ", upper ", fmt(boxes[i].upper));
+    }
+  }
   if (!broadphase) create_broadphase();
 
   // A new sweep and prune: all boxes at once.
@@ -281,16 +332,12 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
     held_upper = upper;
   }
 
-  // Move the proxies whose boxes changed, then add one for each new box.
+  // Move the proxies whose boxes changed (an unchanged one may rest in the dbvt's static
+  // tree), then add one for each new box.
   const int existing = static_cast<int>(proxies.size());
   for (int i = 0; i < existing; ++i) {
     if (lower[i] == held_lower[i] && upper[i] == held_upper[i]) continue;
-#ifndef BENCH_PLAIN
-    if (kind == Kind::dbvt)
-      static_cast<btDbvtBroadphase*>(broadphase.get())->setAabbForceUpdate(proxies[i], lower[i], upper[i], &dispatcher);
-    else
-#endif
-      broadphase->setAabb(proxies[i], lower[i], upper[i], &dispatcher);
+    broadphase->setAabb(proxies[i], lower[i], upper[i], &dispatcher);
     held_lower[i] = lower[i];
     held_upper[i] = upper[i];
   }
@@ -309,9 +356,6 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
   const btBroadphasePair* candidates = cache->getOverlappingPairArrayPtr();
   const int count = cache->getNumOverlappingPairs();
   pairs.reserve(static_cast<std::size_t>(count));
-#ifdef BENCH_STATS
-  g_bench_candidates += count;
-#endif
   for (int k = 0; k < count; ++k) {
     int i = user_to_index(candidates[k].m_pProxy0);
     int j = user_to_index(candidates[k].m_pProxy1);

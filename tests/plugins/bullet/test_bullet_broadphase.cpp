@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <ostream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -16,6 +17,12 @@
 #include <vector>
 
 namespace clumpdem {
+
+// gtest prints test parameters with this (found by argument-dependent lookup).
+void PrintTo(const BulletBroadPhase::Kind& kind, std::ostream* os) {
+  *os << (kind == BulletBroadPhase::Kind::dbvt ? "dbvt" : "sweep_and_prune");
+}
+
 namespace {
 
 using Kind = BulletBroadPhase::Kind;
@@ -240,6 +247,47 @@ TEST_P(BulletKinds, MovingAndAppendedBoxesStillAgree) {
       }
       boxes.insert(boxes.end(), more.begin(), more.end());
     }
+  }
+}
+
+TEST_P(BulletKinds, SlowDriftOverManyCallsStillAgrees) {
+  // Millimetre grains, as a DEM step sees them: each call every box drifts by about 1% of
+  // its size and its size wobbles (a rotating clump's box), so Bullet's leaves and
+  // quantised edges lag behind the boxes and many cached pairs go stale.
+  std::mt19937_64 rng(4242);
+  auto boxes = random_scene(rng, 800, 0.02, 4e-4, 1.2e-3);
+  std::vector<Vec3> drift(boxes.size());
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (auto& d : drift) d = 1e-5 * Vec3(normal(rng), normal(rng), normal(rng));
+  const auto start = boxes;
+  BulletBroadPhase bp(GetParam());
+  for (int call = 0; call < 60; ++call) {
+    for (std::size_t k = 0; k < boxes.size(); ++k) {
+      const Vec3 c = 0.5 * (start[k].lower + start[k].upper) + call * drift[k];
+      const Vec3 h = 0.5 * (start[k].upper - start[k].lower) * (1.0 + 0.15 * std::sin(0.4 * call + k));
+      boxes[k] = Aabb{c - h, c + h};
+    }
+    check_against_brute(bp, boxes, "call " + std::to_string(call));
+  }
+}
+
+TEST_P(BulletKinds, WallsFirstThenGrainsAgree) {
+  // A few metre-sized walls alone, then millimetre grains appended in growing batches.
+  std::vector<Aabb> boxes{Aabb{Vec3(-1, -1, -0.1), Vec3(1, 1, 0)}, Aabb{Vec3(-1, -1, 0), Vec3(-0.9, 1, 2)},
+                          Aabb{Vec3(0.9, -1, 0), Vec3(1, 1, 2)}};
+  BulletBroadPhase bp(GetParam());
+  check_against_brute(bp, boxes, "walls alone");
+  std::mt19937_64 rng(31);
+  for (int batch : {10, 40, 200, 800}) {
+    auto grains = random_scene(rng, batch, 0.03, 3e-4, 1e-3);
+    for (auto& g : grains) {  // in a corner, some touching the floor (z = 0) exactly
+      const double lift = g.lower[2];
+      g.lower += Vec3(0.88, 0.5, -lift);
+      g.upper += Vec3(0.88, 0.5, -lift);
+    }
+    boxes.insert(boxes.end(), grains.begin(), grains.end());
+    check_against_brute(bp, boxes, std::to_string(boxes.size()) + " boxes");
+    check_against_brute(bp, boxes, std::to_string(boxes.size()) + " boxes, again");
   }
 }
 
