@@ -6,7 +6,13 @@ add_library(clumpdem_core
   src/mass_properties.cpp
   src/template.cpp
   src/broadphase.cpp
-  src/world.cpp)
+  src/world.cpp
+  src/voxel_grid.cpp
+  src/shapes.cpp
+  src/mesh.cpp
+  src/union_mass.cpp
+  src/sphere_placement.cpp
+  src/template_builder.cpp)
 add_library(clumpdem::core ALIAS clumpdem_core)
 set_target_properties(clumpdem_core PROPERTIES EXPORT_NAME core OUTPUT_NAME clumpdem_core)
 target_include_directories(clumpdem_core PUBLIC

@@ -60,10 +60,48 @@ std::shared_ptr<const Template> Template::from_spheres(const std::vector<Vec3>& 
   t->centers_.reserve(centers.size());
   for (const Vec3& c : centers) t->centers_.push_back(t->input_rotation_.transpose() * (c - t->input_com_));
 
-  // Bounds used by the neighbour lists.
-  t->min_radius_ = *std::min_element(radii.begin(), radii.end());
-  for (std::size_t i = 0; i < centers.size(); ++i)
-    t->bounding_radius_ = std::max(t->bounding_radius_, t->centers_[i].norm() + radii[i]);
+  t->finish_bounds();
+  t->provenance_ = {{"source", "spheres"}, {"mass_properties", "user"}};
+  return t;
+}
+
+// Bounds used by the neighbour lists.
+void Template::finish_bounds() {
+  min_radius_ = *std::min_element(radii_.begin(), radii_.end());
+  bounding_radius_ = 0.0;
+  for (std::size_t i = 0; i < centers_.size(); ++i)
+    bounding_radius_ = std::max(bounding_radius_, centers_[i].norm() + radii_[i]);
+}
+
+std::shared_ptr<const Template> Template::restore(const std::vector<Vec3>& body_centers,
+                                                  const std::vector<double>& radii, const Material& material,
+                                                  double mass, const Vec3& principal_inertia,
+                                                  const Mat3& input_rotation, const Vec3& input_center_of_mass,
+                                                  std::map<std::string, std::string> provenance,
+                                                  const QualityReport& report) {
+  // The stored values are checked as a user's would be.
+  MassProperties mp;
+  mp.mass = mass;
+  mp.inertia = Mat3(principal_inertia.asDiagonal());
+  if (!input_rotation.allFinite() || !((input_rotation.transpose() * input_rotation - Mat3::Identity()).norm() < 1e-9) ||
+      !(input_rotation.determinant() > 0.0))
+    fail("stored input rotation is not a proper rotation");
+  if (!input_center_of_mass.allFinite()) fail("stored input centre of mass must be finite");
+  auto base = from_spheres(body_centers, radii, material, mp);
+  std::shared_ptr<Template> t(new Template(*base));
+  t->input_rotation_ = input_rotation;
+  t->input_com_ = input_center_of_mass;
+  t->provenance_ = std::move(provenance);
+  t->report_ = report;
+  return t;
+}
+
+std::shared_ptr<const Template> Template::with_metadata(std::map<std::string, std::string> provenance,
+                                                        const QualityReport& report) const {
+  std::shared_ptr<Template> t(new Template(*this));
+  t->id_ = next_template_id();
+  t->provenance_ = std::move(provenance);
+  t->report_ = report;
   return t;
 }
 

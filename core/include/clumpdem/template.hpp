@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "clumpdem/mass_properties.hpp"
 #include "clumpdem/material.hpp"
+#include "clumpdem/quality.hpp"
 #include "clumpdem/types.hpp"
 
 namespace clumpdem {
@@ -26,7 +28,22 @@ class Template {
                                                       const Material& material,
                                                       const MassProperties& mass_properties);
 
+  // Recreates a stored template exactly: members already in the principal frame, the
+  // recorded input transform, provenance and report (used by template files).
+  static std::shared_ptr<const Template> restore(const std::vector<Vec3>& body_centers,
+                                                 const std::vector<double>& radii, const Material& material,
+                                                 double mass, const Vec3& principal_inertia,
+                                                 const Mat3& input_rotation, const Vec3& input_center_of_mass,
+                                                 std::map<std::string, std::string> provenance,
+                                                 const QualityReport& report);
+
+  // The same template with provenance (source, algorithm, parameters) and a quality report.
+  std::shared_ptr<const Template> with_metadata(std::map<std::string, std::string> provenance,
+                                                const QualityReport& report) const;
+
   std::uint64_t id() const { return id_; }
+  const std::map<std::string, std::string>& provenance() const { return provenance_; }
+  const QualityReport& report() const { return report_; }
   const Material& material() const { return material_; }
   int n_spheres() const { return static_cast<int>(radii_.size()); }
   // (n_spheres x 3), m, body (principal) frame.
@@ -55,6 +72,9 @@ class Template {
   Vec3 input_com_ = Vec3::Zero();
   double bounding_radius_ = 0.0;
   double min_radius_ = 0.0;
+  std::map<std::string, std::string> provenance_;
+  QualityReport report_;
+  void finish_bounds();
 };
 
 using TemplatePtr = std::shared_ptr<const Template>;
