@@ -12,3 +12,14 @@ add_executable(test_core
 target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+
+# Geometry suites (issue 3), one executable each; every .cpp in the folder is part of it.
+foreach(suite mass mesh placement)
+  file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
+  if(suite_sources)
+    add_executable(test_${suite} ${suite_sources})
+    target_link_libraries(test_${suite} PRIVATE clumpdem::core GTest::gtest_main GTest::gmock)
+    target_include_directories(test_${suite} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    gtest_discover_tests(test_${suite} TEST_PREFIX "${suite}." DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
