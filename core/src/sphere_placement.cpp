@@ -1,1 +1,532 @@
-// (being written)
+// Filling a voxel image with spheres (method.md section 5). The two algorithms, the precise
+// meaning of the sparsity and the stopping rules are documented in docs/templates.md; the
+// comments here say how the code does what that page promises.
+#include "clumpdem/sphere_placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+#include "clumpdem/error.hpp"
+
+namespace clumpdem {
+
+void PlacementOptions::validate() const {
+  if (algorithm != Algorithm::medial && algorithm != Algorithm::surface)
+    fail("placement algorithm ", static_cast<int>(algorithm), " is unknown (expected medial or surface)");
+  // Written so that NaN fails every test.
+  if (!(sparsity > 0.0 && sparsity <= 100.0))
+    fail("sparsity must be in (0, 100] (got ", sparsity, "); smaller values give more spheres");
+  if (max_spheres < 0) fail("max_spheres must be >= 0, 0 for no limit (got ", max_spheres, ")");
+  if (!(target_volume_error >= 0.0 && target_volume_error < 1.0))
+    fail("target_volume_error must be in [0, 1), 0 for no target (got ", target_volume_error, ")");
+}
+
+std::string algorithm_name(PlacementOptions::Algorithm a) {
+  switch (a) {
+    case PlacementOptions::Algorithm::medial: return "medial";
+    case PlacementOptions::Algorithm::surface: return "surface";
+  }
+  fail("placement algorithm ", static_cast<int>(a), " is unknown (expected medial or surface)");
+}
+
+namespace {
+
+void check_grid(const VoxelGrid& g) {
+  if (g.nx <= 0 || g.ny <= 0 || g.nz <= 0)
+    fail("voxel grid shape must be positive (got ", g.nx, " x ", g.ny, " x ", g.nz, ")");
+  if (!(g.voxel_size > 0.0) || !std::isfinite(g.voxel_size))
+    fail("voxel size must be positive and finite (got ", g.voxel_size, " m)");
+  if (!g.origin.allFinite()) fail("voxel grid origin must be finite (got ", fmt(g.origin), ")");
+  const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  if (g.occupied.size() != n)
+    fail("voxel grid of ", g.nx, " x ", g.ny, " x ", g.nz, " needs ", n, " flags (got ", g.occupied.size(), ")");
+  if (g.count() == 0) fail("voxel grid has no occupied voxel: there is nothing to fill with spheres");
+}
+
+// The stopping rule's measure of the volume error, on the voxel image: every voxel carries
+// 2 x 2 x 2 sample points (at its centre +- a quarter voxel; only its centre on grids above
+// 2^28 samples, to bound the memory), over the grid and a margin of one voxel. With N the
+// samples in occupied voxels, `missing` those of them outside every sphere and `spill` the
+// samples of empty voxels inside some sphere,
+//   error = (missing + spill) / N,
+// the relative volume of the symmetric difference between the union and the image: it bounds
+// |union volume - image volume| / image volume from above (both measured on the samples).
+class CoverageTracker {
+ public:
+  explicit CoverageTracker(const VoxelGrid& g) : g_(g) {
+    const double padded = static_cast<double>(g.nx + 2) * (g.ny + 2) * (g.nz + 2);
+    m_ = padded * 8.0 <= 268435456.0 ? 2 : 1;
+    n_[0] = m_ * (g.nx + 2);
+    n_[1] = m_ * (g.ny + 2);
+    n_[2] = m_ * (g.nz + 2);
+    covered_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], 0);
+    inside_total_ = static_cast<long long>(m_ * m_ * m_) * static_cast<long long>(g.count());
+    missing_ = inside_total_;
+  }
+
+  // Marks the samples inside the closed ball (c, r).
+  void add(const Vec3& c, double r) {
+    const double h = g_.voxel_size;
+    int lo[3], hi[3];
+    const Vec3 q = (c - g_.origin) / h;  // in voxels
+    const double rv = r / h;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, static_cast<int>(std::ceil(index_at(q[a] - rv))));
+      hi[a] = std::min(n_[a] - 1, static_cast<int>(std::floor(index_at(q[a] + rv))));
+    }
+    const double r2 = rv * rv;
+    for (int u = lo[0]; u <= hi[0]; ++u) {
+      const double dx = pos(u) - q[0];
+      for (int v = lo[1]; v <= hi[1]; ++v) {
+        const double dy = pos(v) - q[1];
+        const double rest = r2 - dx * dx - dy * dy;
+        if (rest < 0.0) continue;
+        const double dz = std::sqrt(rest);
+        const int w0 = std::max(lo[2], static_cast<int>(std::ceil(index_at(q[2] - dz))));
+        const int w1 = std::min(hi[2], static_cast<int>(std::floor(index_at(q[2] + dz))));
+        for (int w = w0; w <= w1; ++w) {
+          const double ddz = pos(w) - q[2];
+          if (dx * dx + dy * dy + ddz * ddz > r2) continue;  // rounding at the ends of the run
+          std::uint8_t& flag = covered_[(static_cast<std::size_t>(u) * n_[1] + v) * n_[2] + w];
+          if (flag) continue;
+          flag = 1;
+          if (g_.at(u / m_ - 1, v / m_ - 1, w / m_ - 1))
+            --missing_;
+          else
+            ++spill_;
+        }
+      }
+    }
+  }
+
+  double error() const { return static_cast<double>(missing_ + spill_) / static_cast<double>(inside_total_); }
+
+ private:
+  // Sample u of an axis sits (u + 0.5) / m - 1 voxels from the origin.
+  double pos(int u) const { return (u + 0.5) / m_ - 1.0; }
+  double index_at(double x) const { return m_ * (x + 1.0) - 0.5; }
+  const VoxelGrid& g_;
+  int m_ = 2;
+  int n_[3];
+  std::vector<std::uint8_t> covered_;
+  long long inside_total_ = 0, missing_ = 0, spill_ = 0;
+};
+
+// Both stopping rules, checked after each accepted sphere.
+class Stopper {
+ public:
+  Stopper(const VoxelGrid& g, const PlacementOptions& o) : o_(o) {
+    if (o.target_volume_error > 0.0) tracker_.reset(new CoverageTracker(g));
+  }
+  // True when placement must stop after this sphere.
+  bool accept(const Vec3& c, double r, std::size_t n_accepted) {
+    if (o_.max_spheres > 0 && n_accepted >= static_cast<std::size_t>(o_.max_spheres)) return true;
+    if (tracker_) {
+      tracker_->add(c, r);
+      if (tracker_->error() <= o_.target_volume_error) return true;
+    }
+    return false;
+  }
+
+ private:
+  const PlacementOptions& o_;
+  std::unique_ptr<CoverageTracker> tracker_;
+};
+
+// ---------------------------------------------------------------------------------------
+// Medial: inscribed spheres at voxel centres, largest first, with a minimum spacing.
+//
+// Candidate v: the centre c_v of an occupied voxel, radius r_v = EDT(v) - h/2, where EDT(v)
+// is the distance to the nearest empty voxel centre. Along a face of the image the sphere then
+// reaches the voxel boundary (half way to the empty centre), which is where the true surface
+// lies on average, and no empty voxel centre is closer than r_v + h/2 to the centre.
+// Candidates are taken by descending radius (ties: local maxima of the EDT first, then nearer
+// the grid centre, then by index). With s = sparsity / 100, a candidate is rejected when an
+// accepted sphere j has |c_v - c_j| < s r_v; otherwise it is accepted. Since r_j >= r_v and
+// s <= 1, a rejected candidate's voxel centre lies inside sphere j, so without a stopping rule
+// every occupied voxel centre ends inside the union; and any two accepted centres are at least
+// s min(r_i, r_j) apart.
+SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
+  const double h = g.voxel_size;
+  const double s = o.sparsity / 100.0;
+  const std::vector<double> edt = g.distance_transform();
+  if (edt.size() != g.occupied.size()) fail("distance transform has ", edt.size(), " values for ", g.occupied.size(), " voxels");
+  auto value = [&](int i, int j, int k) { return g.at(i, j, k) ? edt[g.index(i, j, k)] : 0.0; };
+
+  struct Candidate {
+    double r;           // m
+    bool peak;          // a local maximum of the EDT over the 26 neighbours
+    long long centre2;  // squared distance from the grid centre, in half voxels
+    std::size_t index;
+    int i, j, k;
+  };
+  std::vector<Candidate> cands;
+  cands.reserve(g.count());
+  for (int i = 0; i < g.nx; ++i)
+    for (int j = 0; j < g.ny; ++j)
+      for (int k = 0; k < g.nz; ++k) {
+        if (!g.at(i, j, k)) continue;
+        const std::size_t idx = g.index(i, j, k);
+        const double d = edt[idx];
+        bool peak = true;
+        for (int a = -1; a <= 1 && peak; ++a)
+          for (int b = -1; b <= 1 && peak; ++b)
+            for (int c = -1; c <= 1; ++c)
+              if ((a || b || c) && value(i + a, j + b, k + c) > d) {
+                peak = false;
+                break;
+              }
+        const long long ci = 2 * i + 1 - g.nx, cj = 2 * j + 1 - g.ny, ck = 2 * k + 1 - g.nz;
+        // A voxel of the image has at least one voxel between it and an empty centre: EDT >= h.
+        cands.push_back({std::max(d - 0.5 * h, 0.5 * h), peak, ci * ci + cj * cj + ck * ck, idx, i, j, k});
+      }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.r != b.r) return a.r > b.r;
+    if (a.peak != b.peak) return a.peak;
+    if (a.centre2 != b.centre2) return a.centre2 < b.centre2;
+    return a.index < b.index;
+  });
+
+  // Accepted centres binned in cubic blocks of B voxels (a linked list per block). The spacing
+  // radius s r_v / h only decreases along the candidate order, so the blocks are rebuilt
+  // smaller whenever it falls below half a block: every query visits at most 3^3 to 5^3 blocks.
+  std::vector<int> ai, aj, ak, next;
+  std::vector<int> head;
+  int B = 0, nbx = 0, nby = 0, nbz = 0;
+  auto block = [&](int i, int j, int k) { return (static_cast<std::size_t>(i / B) * nby + j / B) * nbz + k / B; };
+  auto rebuild = [&](int new_b) {
+    B = new_b;
+    nbx = (g.nx + B - 1) / B;
+    nby = (g.ny + B - 1) / B;
+    nbz = (g.nz + B - 1) / B;
+    head.assign(static_cast<std::size_t>(nbx) * nby * nbz, -1);
+    for (std::size_t n = 0; n < ai.size(); ++n) {
+      const std::size_t b = block(ai[n], aj[n], ak[n]);
+      next[n] = head[b];
+      head[b] = static_cast<int>(n);
+    }
+  };
+
+  SpherePacking out;
+  Stopper stop(g, o);
+  for (const Candidate& c : cands) {
+    const double rho = s * c.r / h;  // spacing, voxels
+    bool reject = false;
+    // Distinct voxel centres are at least one voxel apart: a spacing of at most one voxel
+    // never rejects.
+    if (rho > 1.0 && !ai.empty()) {
+      const int want = std::max(1, static_cast<int>(std::ceil(rho)));
+      if (B == 0 || (B > 1 && 2 * rho < B)) rebuild(want);
+      const double rho2 = rho * rho;
+      const int r = static_cast<int>(std::ceil(rho));
+      const int bi0 = std::max(0, c.i - r) / B, bi1 = std::min(g.nx - 1, c.i + r) / B;
+      const int bj0 = std::max(0, c.j - r) / B, bj1 = std::min(g.ny - 1, c.j + r) / B;
+      const int bk0 = std::max(0, c.k - r) / B, bk1 = std::min(g.nz - 1, c.k + r) / B;
+      for (int bi = bi0; bi <= bi1 && !reject; ++bi)
+        for (int bj = bj0; bj <= bj1 && !reject; ++bj)
+          for (int bk = bk0; bk <= bk1 && !reject; ++bk)
+            for (int n = head[(static_cast<std::size_t>(bi) * nby + bj) * nbz + bk]; n >= 0; n = next[n]) {
+              const double di = ai[n] - c.i, dj = aj[n] - c.j, dk = ak[n] - c.k;
+              if (di * di + dj * dj + dk * dk < rho2) {
+                reject = true;
+                break;
+              }
+            }
+    }
+    if (reject) continue;
+    ai.push_back(c.i);
+    aj.push_back(c.j);
+    ak.push_back(c.k);
+    next.push_back(-1);
+    if (B > 0) {
+      const std::size_t b = block(c.i, c.j, c.k);
+      next.back() = head[b];
+      head[b] = static_cast<int>(ai.size() - 1);
+    }
+    out.centers.push_back(g.center(c.i, c.j, c.k));
+    out.radii.push_back(c.r);
+    if (stop.accept(out.centers.back(), c.r, out.radii.size())) break;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Surface: after Ferellec & McDowell, Granular Matter 12:459-467 (2010): spheres tangent to the
+// surface at surface points, centred on the inward normal and grown until they meet the surface
+// elsewhere; surface points already close to an accepted sphere are skipped.
+//
+// On a voxel image (docs/templates.md, "surface"):
+// - surface points: one per boundary face (VoxelGrid::boundary_samples). The staircase of the
+//   voxel boundary is smoothed first: the outward normal n_f is the direction in which the
+//   image blurred by a Gaussian of width 2h falls fastest at the face centre, and the point T_f
+//   is the face centre moved along n_f to the level 1/2 of the image blurred with width h;
+// - growth: the sphere tangent at T_f, centre C = T_f - r n_f, grows until another surface point
+//   lies more than tau = h/4 inside it (the residual roughness of the smoothed staircase would
+//   otherwise stop it after a few voxels; the closed form below replaces the stepwise growth);
+// - safety: its centre must lie in an occupied voxel, and its radius is cut to the distance
+//   from C to the nearest empty voxel centre (no empty voxel centre inside a sphere);
+// - skip rule: a surface point is skipped when it lies within delta of an accepted sphere,
+//   |T - C_j| < r_j + delta, delta = (sparsity / 100) h; spheres smaller than h/2 are not kept
+//   (Ferellec & McDowell's minimum radius);
+// - points are visited in a fixed pseudo-random order (the paper picks them at random; the
+//   seed is fixed here, so the result is deterministic);
+// - holes: an occupied voxel centre farther than one voxel from every sphere gets its medial
+//   sphere (only thin walls and parts that no tangent sphere reached need this).
+
+// splitmix64 (Steele, Lea & Flood 2014), for a permutation that is the same on every platform.
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// Cells of one voxel over the image and a margin of one voxel: image cell (i, j, k), -1 .. n.
+struct PaddedGrid {
+  int px, py, pz;
+  explicit PaddedGrid(const VoxelGrid& g) : px(g.nx + 2), py(g.ny + 2), pz(g.nz + 2) {}
+  std::size_t index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(i + 1) * py + (j + 1)) * pz + (k + 1);
+  }
+  std::size_t size() const { return static_cast<std::size_t>(px) * py * pz; }
+};
+
+// Points binned by cell (counting sort): visits the points in a ball.
+class PointBins {
+ public:
+  PointBins(const VoxelGrid& g, const std::vector<Vec3>& pts) : g_(g), pad_(g) {
+    std::vector<std::size_t> cell(pts.size());
+    start_.assign(pad_.size() + 1, 0);
+    for (std::size_t n = 0; n < pts.size(); ++n) {
+      cell[n] = pad_.index(clamp_cell(pts[n], 0, g.nx), clamp_cell(pts[n], 1, g.ny), clamp_cell(pts[n], 2, g.nz));
+      ++start_[cell[n] + 1];
+    }
+    for (std::size_t c = 0; c < pad_.size(); ++c) start_[c + 1] += start_[c];
+    items_.resize(pts.size());
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t n = 0; n < pts.size(); ++n) items_[fill[cell[n]]++] = n;
+  }
+  // Calls fn(index) for every point p with |p - c| <= rad (and possibly a few more).
+  template <typename Fn>
+  void in_ball(const Vec3& c, double rad, Fn&& fn) const {
+    const double h = g_.voxel_size;
+    const Vec3 q = (c - g_.origin) / h;
+    const double rv = rad / h;
+    const int i0 = std::max(-1, static_cast<int>(std::floor(q[0] - rv)));
+    const int i1 = std::min(g_.nx, static_cast<int>(std::floor(q[0] + rv)));
+    for (int i = i0; i <= i1; ++i) {
+      // Distance from q to the cell's slab along x, and so on: cells wholly outside are skipped.
+      const double dx = std::max({0.0, i - q[0], q[0] - (i + 1)});
+      const double restx = rv * rv - dx * dx;
+      if (restx < 0.0) continue;
+      const double ry = std::sqrt(restx);
+      const int j0 = std::max(-1, static_cast<int>(std::floor(q[1] - ry)));
+      const int j1 = std::min(g_.ny, static_cast<int>(std::floor(q[1] + ry)));
+      for (int j = j0; j <= j1; ++j) {
+        const double dy = std::max({0.0, j - q[1], q[1] - (j + 1)});
+        const double rest = restx - dy * dy;
+        if (rest < 0.0) continue;
+        const double rz = std::sqrt(rest);
+        const int k0 = std::max(-1, static_cast<int>(std::floor(q[2] - rz)));
+        const int k1 = std::min(g_.nz, static_cast<int>(std::floor(q[2] + rz)));
+        if (k0 > k1) continue;
+        const std::size_t c0 = pad_.index(i, j, k0), c1 = pad_.index(i, j, k1);
+        for (std::size_t n = start_[c0]; n < start_[c1 + 1]; ++n) fn(items_[n]);
+      }
+    }
+  }
+
+ private:
+  int clamp_cell(const Vec3& p, int axis, int n) const {
+    const double v = std::floor((p[axis] - g_.origin[axis]) / g_.voxel_size);
+    return static_cast<int>(std::min(std::max(v, -1.0), static_cast<double>(n)));
+  }
+  const VoxelGrid& g_;
+  PaddedGrid pad_;
+  std::vector<std::size_t> start_, items_;
+};
+
+SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
+  const double h = g.voxel_size;
+  const double sigma_n = 2.0 * h;               // blur for the normals
+  const double sigma_p = 1.0 * h;               // blur for the surface position
+  const double tau = 0.25 * h;                  // growth tolerance
+  const double delta = o.sparsity / 100.0 * h;  // skip distance
+  const double r_min = 0.5 * h;                 // smallest sphere kept
+  const SurfaceSamples surf = g.boundary_samples();
+  const std::size_t nf = surf.points.size();
+  if (nf == 0 || surf.normals.size() != nf) fail("voxel boundary has no faces");
+
+  // Blurred occupancy at x (Gaussian of width sigma, m, truncated at 3 sigma): the ratio of the
+  // occupied to the total kernel weight, and, if asked, the direction in which it falls fastest.
+  auto blur = [&](const Vec3& x, double sigma, Vec3* descent) {
+    const int reach = static_cast<int>(std::ceil(3.0 * sigma / h));
+    const Vec3 q = (x - g.origin) / h - Vec3::Constant(0.5);  // in voxel-centre units
+    const int i0 = static_cast<int>(std::floor(q[0])), j0 = static_cast<int>(std::floor(q[1])),
+              k0 = static_cast<int>(std::floor(q[2]));
+    const double inv = h * h / (2.0 * sigma * sigma);
+    double occ = 0.0, all = 0.0;
+    Vec3 down = Vec3::Zero();
+    for (int i = i0 - reach + 1; i <= i0 + reach; ++i)
+      for (int j = j0 - reach + 1; j <= j0 + reach; ++j)
+        for (int k = k0 - reach + 1; k <= k0 + reach; ++k) {
+          const Vec3 d(q[0] - i, q[1] - j, q[2] - k);
+          const double w = std::exp(-d.squaredNorm() * inv);
+          all += w;
+          if (g.at(i, j, k)) {
+            occ += w;
+            down += w * d;
+          }
+        }
+    if (descent) *descent = down;
+    return occ / all;
+  };
+
+  // Smoothed surface points and normals.
+  std::vector<Vec3> point(nf), normal(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    Vec3 down;
+    blur(surf.points[f], sigma_n, &down);
+    Vec3 n = surf.normals[f];
+    if (down.norm() > 0.0 && down.dot(surf.normals[f]) > 0.0) n = down.normalized();
+    // Newton steps along n towards the level 1/2 of the finer blur, at most half a voxel each
+    // and one voxel in all (a thin wall never reaches 1/2: its face centre stays).
+    Vec3 x = surf.points[f];
+    for (int it = 0; it < 4; ++it) {
+      const double e = 0.05 * h;
+      const double v = blur(x, sigma_p, nullptr) - 0.5;
+      const double slope = (blur(x + e * n, sigma_p, nullptr) - blur(x - e * n, sigma_p, nullptr)) / (2.0 * e);
+      if (!(slope < 0.0)) break;
+      const double t = std::min(std::max(-v / slope, -0.5 * h), 0.5 * h);
+      x += t * n;
+      if (std::abs(t) < 1e-3 * h) break;
+    }
+    point[f] = (x - surf.points[f]).norm() <= h ? x : surf.points[f];
+    normal[f] = n;
+  }
+  const PointBins points(g, point);
+
+  // Empty voxel centres next to a boundary face (the nearest empty centre to any point of an
+  // occupied voxel is one of them), for the safety rule.
+  std::vector<Vec3> empties;
+  {
+    const PaddedGrid pad(g);
+    std::vector<std::uint8_t> seen(pad.size(), 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const Vec3 q = (surf.points[f] + 0.5 * h * surf.normals[f] - g.origin) / h;
+      const int i = static_cast<int>(std::floor(q[0])), j = static_cast<int>(std::floor(q[1])),
+                k = static_cast<int>(std::floor(q[2]));
+      if (i < -1 || j < -1 || k < -1 || i > g.nx || j > g.ny || k > g.nz || g.at(i, j, k)) continue;
+      std::uint8_t& s = seen[pad.index(i, j, k)];
+      if (s) continue;
+      s = 1;
+      empties.push_back(g.center(i, j, k));
+    }
+  }
+  if (empties.empty()) fail("voxel boundary has no empty neighbour voxels");
+  const PointBins empty_bins(g, empties);
+  const double max_radius = 0.5 * h * Vec3(g.nx + 2, g.ny + 2, g.nz + 2).norm();
+
+  // Largest r such that no surface point lies deeper than tau inside the sphere (t - r n, r):
+  // a point at d = p - t with a = -tau - d.n > 0 bounds r <= (|d|^2 - tau^2) / (2 a), other
+  // points never bind. Searched in balls (t - r n, r - tau) of doubling r: a point binds below
+  // r exactly when it lies in that ball.
+  auto grow = [&](std::size_t f) {
+    const Vec3& t = point[f];
+    const Vec3& n = normal[f];
+    double best = std::numeric_limits<double>::infinity();
+    for (double r_try = 2.0 * h;; r_try *= 2.0) {
+      points.in_ball(t - r_try * n, r_try - tau, [&](std::size_t e) {
+        const Vec3 d = point[e] - t;
+        const double a = -tau - d.dot(n);
+        if (a > 0.0) best = std::min(best, (d.squaredNorm() - tau * tau) / (2.0 * a));
+      });
+      if (best <= r_try || r_try > max_radius) break;
+    }
+    return std::min(best, max_radius);
+  };
+  // Distance from c to the nearest empty voxel centre, or `cap` if none is nearer.
+  auto nearest_empty = [&](const Vec3& c, double cap) {
+    double best2 = cap * cap;
+    empty_bins.in_ball(c, cap, [&](std::size_t e) { best2 = std::min(best2, (empties[e] - c).squaredNorm()); });
+    return std::sqrt(best2);
+  };
+
+  // Visit order: a Fisher-Yates shuffle driven by splitmix64 from a fixed seed.
+  std::vector<std::size_t> order(nf);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::uint64_t state = 0x636c756d7064656dULL;  // "clumpdem"
+  for (std::size_t m = nf; m > 1; --m) std::swap(order[m - 1], order[splitmix64(state) % m]);
+
+  SpherePacking out;
+  Stopper stop(g, o);
+  std::vector<std::uint8_t> done(nf, 0);  // skipped (near an accepted sphere) or tried
+  for (std::size_t f : order) {
+    if (done[f]) continue;
+    done[f] = 1;
+    const double r_grown = grow(f);
+    const Vec3 c = point[f] - r_grown * normal[f];
+    // The centre must lie in an occupied voxel (then its nearest empty voxel centre is one of
+    // `empties`); the sphere must not hold an empty voxel centre.
+    const Vec3 q = (c - g.origin) / h;
+    if (!g.at(static_cast<int>(std::floor(q[0])), static_cast<int>(std::floor(q[1])),
+              static_cast<int>(std::floor(q[2]))))
+      continue;
+    const double r = std::min(r_grown, nearest_empty(c, r_grown + h));
+    if (!(r >= r_min)) continue;
+    out.centers.push_back(c);
+    out.radii.push_back(r);
+    points.in_ball(c, r + delta, [&](std::size_t e) {
+      if ((point[e] - c).norm() < r + delta) done[e] = 1;
+    });
+    if (stop.accept(c, r, out.radii.size())) return out;
+  }
+
+  // Holes: an occupied voxel centre farther than one voxel from every sphere (thin walls, where the
+  // blurred surface is lost, or a part no tangent sphere reached) gets its medial sphere,
+  // r = EDT - h/2, by descending EDT (ties by index).
+  const std::vector<double> edt = g.distance_transform();
+  std::vector<std::size_t> cand;
+  for (std::size_t v = 0; v < g.occupied.size(); ++v)
+    if (g.occupied[v]) cand.push_back(v);
+  std::stable_sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) { return edt[a] > edt[b]; });
+  std::vector<Vec3> centres_of(cand.size());
+  std::vector<std::uint8_t> near(cand.size(), 0);
+  for (std::size_t n = 0; n < cand.size(); ++n) {
+    const std::size_t v = cand[n];
+    centres_of[n] = g.center(static_cast<int>(v / (static_cast<std::size_t>(g.ny) * g.nz)),
+                             static_cast<int>((v / g.nz) % g.ny), static_cast<int>(v % g.nz));
+  }
+  const PointBins voxel_bins(g, centres_of);
+  auto mark_near = [&](const Vec3& c, double r) {
+    voxel_bins.in_ball(c, r + h, [&](std::size_t n) {
+      if ((centres_of[n] - c).norm() <= r + h) near[n] = 1;
+    });
+  };
+  for (std::size_t s = 0; s < out.radii.size(); ++s) mark_near(out.centers[s], out.radii[s]);
+  for (std::size_t n = 0; n < cand.size(); ++n) {
+    if (near[n]) continue;
+    const double r = std::max(edt[cand[n]] - 0.5 * h, 0.5 * h);
+    out.centers.push_back(centres_of[n]);
+    out.radii.push_back(r);
+    mark_near(centres_of[n], r);
+    if (stop.accept(centres_of[n], r, out.radii.size())) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+SpherePacking place_spheres(const VoxelGrid& grid, const PlacementOptions& options) {
+  options.validate();
+  check_grid(grid);
+  if (options.algorithm == PlacementOptions::Algorithm::medial) return place_medial(grid, options);
+  return place_surface(grid, options);
+}
+
+}  // namespace clumpdem

@@ -7,7 +7,7 @@ if(NOT TARGET hdf5::hdf5)
   message(FATAL_ERROR "FindHDF5 did not define hdf5::hdf5 (CMake >= 3.19 is needed)")
 endif()
 
-add_library(clumpdem_hdf5 STATIC src/hdf5_writer.cpp)
+add_library(clumpdem_hdf5 STATIC src/hdf5_writer.cpp src/template_file.cpp)
 add_library(clumpdem::hdf5 ALIAS clumpdem_hdf5)
 set_target_properties(clumpdem_hdf5 PROPERTIES EXPORT_NAME hdf5 OUTPUT_NAME clumpdem_hdf5)
 target_include_directories(clumpdem_hdf5 PUBLIC

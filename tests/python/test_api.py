@@ -88,8 +88,8 @@ def test_bad_templates(soft):
     for r in (-0.01, 0.0, math.nan, math.inf):
         with pytest.raises(ValueError, match="radius must be positive and finite"):
             cd.Template.sphere(radius=r, material=soft)
-    with pytest.raises(ValueError, match="needs mass=, center_of_mass= and inertia="):
-        cd.Template.from_spheres([[0, 0, 0]], [0.1], soft)
+    with pytest.raises(ValueError, match="needs all of mass=, center_of_mass= and inertia="):
+        cd.Template.from_spheres([[0, 0, 0]], [0.1], soft, inertia=np.eye(3))
     with pytest.raises(ValueError, match="triangle inequality"):
         cd.Template.from_spheres([[0, 0, 0]], [0.1], soft, mass=1.0, center_of_mass=(0, 0, 0),
                                  inertia=np.diag([1.0, 1.0, 5.0]))

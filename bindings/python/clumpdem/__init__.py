@@ -10,8 +10,9 @@ import sys
 
 from ._core import Material, Template
 from ._core import World as _World
+from . import io
 
-__all__ = ["Material", "Template", "World"]
+__all__ = ["Material", "Template", "World", "io"]
 __version__ = "0.1.0"
 
 

@@ -6,12 +6,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 #include <optional>
 
 #include "clumpdem/bullet_broadphase.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/hdf5_writer.hpp"
+#include "clumpdem/template_builder.hpp"
+#include "clumpdem/template_file.hpp"
+#include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
 
 namespace py = pybind11;
@@ -50,6 +54,63 @@ std::unique_ptr<BroadPhase> make_broadphase(const std::string& name) {
   if (name == "bullet_sap") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
   if (name == "brute_force") return std::make_unique<BruteForceBroadPhase>();
   fail("unknown broadphase '", name, "' (choose 'bullet', 'bullet_sap' or 'brute_force')");
+}
+
+// Build options from the keyword arguments shared by every template generator.
+BuildOptions build_options(double sparsity, const std::string& algorithm, int max_spheres, double target_volume_error,
+                           const std::string& mass_from, int mass_accuracy) {
+  BuildOptions o;
+  o.placement.sparsity = sparsity;
+  if (algorithm == "medial") o.placement.algorithm = PlacementOptions::Algorithm::medial;
+  else if (algorithm == "surface") o.placement.algorithm = PlacementOptions::Algorithm::surface;
+  else fail("unknown algorithm '", algorithm, "' (choose 'medial' or 'surface')");
+  o.placement.max_spheres = max_spheres;
+  o.placement.target_volume_error = target_volume_error;
+  if (mass_from == "solid") o.mass_source = BuildOptions::MassSource::solid;
+  else if (mass_from == "union") o.mass_source = BuildOptions::MassSource::union_of_spheres;
+  else fail("unknown mass_from '", mass_from, "' (choose 'solid' or 'union')");
+  o.mass_accuracy = mass_accuracy;
+  o.placement.validate();
+  return o;
+}
+
+// Builds with the GIL released (placement and integration take seconds).
+std::shared_ptr<Template> build(const SolidSource& solid, const Material& material, const BuildOptions& o) {
+  py::gil_scoped_release release;
+  return std::const_pointer_cast<Template>(build_template(solid, material, o));
+}
+
+// A 3-D boolean or integer array (nonzero = occupied) as a voxel grid.
+VoxelGrid grid_from_array(const py::array& a, double voxel_size, const Vec3& origin) {
+  if (a.ndim() != 3) fail("occupancy must be a 3-D array (got ", a.ndim(), " dimensions)");
+  const char kind = a.dtype().kind();
+  if (kind != 'b' && kind != 'u' && kind != 'i')
+    fail("occupancy must be a boolean or integer array (got dtype kind '", kind, "'); threshold it first");
+  auto flags = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(a.attr("astype")("bool"));
+  std::vector<std::uint8_t> occ(flags.data(), flags.data() + flags.size());
+  return VoxelGrid::make(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(2)),
+                         voxel_size, origin, std::move(occ));
+}
+
+py::dict report_dict(const Template& t) {
+  const QualityReport& r = t.report();
+  py::dict d;
+  d["valid"] = r.valid;
+  d["n_spheres"] = t.n_spheres();
+  d["source_volume"] = r.source_volume;
+  d["clump_volume"] = r.clump_volume;
+  d["clump_volume_error_bound"] = r.clump_volume_error_bound;
+  d["volume_error"] = r.volume_error;
+  d["source_principal_inertia"] = r.source_principal_inertia;
+  d["clump_principal_inertia"] = r.clump_principal_inertia;
+  d["inertia_error"] = r.inertia_error;
+  d["surface_deviation_rms"] = r.surface_deviation_rms;
+  d["surface_deviation_max"] = r.surface_deviation_max;
+  d["smoothness"] = r.smoothness;
+  d["generation_time"] = r.generation_time;
+  d["mass_source"] = r.mass_source;
+  d["mass_accuracy"] = r.mass_accuracy;
+  return d;
 }
 
 }  // namespace
@@ -92,20 +153,109 @@ PYBIND11_MODULE(_core, m) {
       .def_static("from_spheres",
           [](py::array_t<double, py::array::c_style | py::array::forcecast> centers, std::vector<double> radii,
              const Material& material, std::optional<double> mass, std::optional<Vec3> center_of_mass,
-             std::optional<Mat3> inertia) {
-            if (!mass || !center_of_mass || !inertia)
-              fail("from_spheres needs mass=, center_of_mass= and inertia= (3x3 about the centre of mass, "
-                   "in the frame of the centres): computing mass properties from geometry is not implemented yet");
-            MassProperties mp;
-            mp.mass = *mass;
-            mp.center_of_mass = *center_of_mass;
-            mp.inertia = *inertia;
-            return std::const_pointer_cast<Template>(Template::from_spheres(to_points(centers), radii, material, mp));
+             std::optional<Mat3> inertia, int mass_accuracy, const std::string& mass_from) {
+            const std::vector<Vec3> c = to_points(centers);
+            const bool user = mass || center_of_mass || inertia;
+            if (user) {
+              // User-given mass properties: all three.
+              if (!mass || !center_of_mass || !inertia)
+                fail("from_spheres needs all of mass=, center_of_mass= and inertia= (3x3 about the centre of mass, "
+                     "in the frame of the centres), or none of them for the union of the spheres");
+              MassProperties mp;
+              mp.mass = *mass;
+              mp.center_of_mass = *center_of_mass;
+              mp.inertia = *inertia;
+              return std::const_pointer_cast<Template>(Template::from_spheres(c, radii, material, mp));
+            }
+            if (mass_from == "naive_sum") {
+              // Only for comparison: overlaps counted as many times as they overlap.
+              auto t = Template::from_spheres(c, radii, material,
+                                              naive_sphere_sum_mass_properties(c, radii, material.density));
+              return std::const_pointer_cast<Template>(
+                  t->with_metadata({{"source", "spheres"}, {"mass_properties", "naive_sum"}}, QualityReport{}));
+            }
+            if (mass_from != "union") fail("unknown mass_from '", mass_from, "' (choose 'union' or 'naive_sum')");
+            py::gil_scoped_release release;
+            return std::const_pointer_cast<Template>(template_from_sphere_union(c, radii, material, mass_accuracy));
           },
           py::arg("centers"), py::arg("radii"), py::arg("material"), py::kw_only(), py::arg("mass") = py::none(),
-          py::arg("center_of_mass") = py::none(), py::arg("inertia") = py::none(),
-          "Member spheres (n, 3) m and radii (n) m in any frame, with the mass (kg), centre of mass (m) and "
-          "inertia tensor (3x3, kg m^2, about the centre of mass) in that frame.")
+          py::arg("center_of_mass") = py::none(), py::arg("inertia") = py::none(), py::arg("mass_accuracy") = 7,
+          py::arg("mass_from") = "union",
+          "Member spheres (n, 3) m and radii (n) m in any frame. With mass= (kg), center_of_mass= (m) and "
+          "inertia= (3x3, kg m^2, about the centre of mass) in that frame, those are used; without them, the mass "
+          "properties of the union of the spheres, integrated at mass_accuracy (the paper's h).")
+      .def_static("from_voxels",
+          [](const py::array& occupancy, double voxel_size, const Material& material, Vec3 origin, double sparsity,
+             const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
+             int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            return build(solid_from_voxels(grid_from_array(occupancy, voxel_size, origin)), material, o);
+          },
+          py::arg("occupancy"), py::kw_only(), py::arg("voxel_size"), py::arg("material"),
+          py::arg("origin") = Vec3::Zero(), py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          "A clump filling a 3-D occupancy array (nonzero = solid; axis 0 along x), voxels of voxel_size m.")
+      .def_static("from_mesh",
+          [](const std::string& path, const Material& material, int dim, double scale, double sparsity,
+             const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
+             int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            TriangleMesh mesh = TriangleMesh::read(path);
+            if (!(scale > 0.0) || !std::isfinite(scale)) fail("scale must be positive and finite (got ", scale, ")");
+            for (Vec3& v : mesh.vertices) v *= scale;
+            return build(solid_from_mesh(mesh, dim, path), material, o);
+          },
+          py::arg("path"), py::kw_only(), py::arg("material"), py::arg("dim") = 16, py::arg("scale") = 1.0, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          "A clump from a closed triangle mesh (STL ASCII/binary, OBJ), voxelised with dim voxels along its "
+          "largest extent; coordinates times scale give metres.")
+      .def_static("ellipsoid",
+          [](Vec3 semi_axes, const Material& material, int dim, double sparsity, const std::string& algorithm,
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            return build(solid_from_shape(Shape::ellipsoid(semi_axes), dim), material, o);
+          },
+          py::kw_only(), py::arg("semi_axes"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+      .def_static("box",
+          [](Vec3 edges, const Material& material, int dim, double sparsity, const std::string& algorithm,
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            return build(solid_from_shape(Shape::box(edges), dim), material, o);
+          },
+          py::kw_only(), py::arg("edges"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+      .def_static("cylinder",
+          [](double radius, double length, const Material& material, int dim, double sparsity,
+             const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
+             int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            return build(solid_from_shape(Shape::cylinder(radius, length), dim), material, o);
+          },
+          py::kw_only(), py::arg("radius"), py::arg("length"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          "Axis along z.")
+      .def_static("sphere_clump",
+          [](double radius, const Material& material, int dim, double sparsity, const std::string& algorithm,
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy);
+            return build(solid_from_shape(Shape::sphere(radius), dim), material, o);
+          },
+          py::kw_only(), py::arg("radius"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          "A clump approximating a sphere (the paper's P(dim, sparsity)).")
+      .def_static("load", [](const std::string& path) { return std::const_pointer_cast<Template>(load_template(path)); },
+                  py::arg("path"), "Reads a template file written by save().")
+      .def("save", [](const Template& t, const std::string& path) { save_template(t, path); }, py::arg("path"))
+      .def("export_yade", [](const Template& t, const std::string& path) { write_yade_clumps(t, path); },
+           py::arg("path"), "Member spheres for YADE's ymport.textClumps (x y z r clumpId).")
+      .def("export_liggghts", [](const Template& t, const std::string& path) { write_liggghts_multisphere(t, path); },
+           py::arg("path"), "Member spheres for LIGGGHTS' fix particletemplate/multisphere (x y z r).")
+      .def("report", &report_dict, "Quality report: volumes, errors, surface deviation, smoothness, time.")
+      .def_property_readonly("provenance", &Template::provenance, "source, algorithm, parameters")
+      .def_property_readonly("volume", [](const Template& t) {
+        return t.report().valid ? t.report().clump_volume : t.mass() / t.material().density; },
+        "m^3: the union's integrated volume for generated templates, else mass / density")
       .def_property_readonly("n_spheres", &Template::n_spheres)
       .def_property_readonly("sphere_centers", [](const Template& t) { return to_array(t.sphere_centers()); },
                              "(n, 3) m, principal frame (copy)")

@@ -8,7 +8,7 @@
 namespace clumpdem {
 
 struct QualityReport {
-  bool valid = false;               // false for templates without a source solid
+  bool valid = false;               // a generated template (from a solid, or the union of a sphere list: then the source fields are 0)
   int n_spheres = 0;
   double source_volume = 0.0;       // m^3, of the solid (exact for meshes and shapes, voxel-exact for images)
   double clump_volume = 0.0;        // m^3, of the union of the spheres (union_mass_properties)

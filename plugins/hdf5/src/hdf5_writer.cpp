@@ -15,10 +15,14 @@
 #include <vector>
 
 #include "clumpdem/world.hpp"
+#include "h5util.hpp"
 
 namespace clumpdem {
 
 namespace {
+
+using h5::Handle;
+using h5::take_error_stack;
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 static_assert(sizeof(Quat) == 4 * sizeof(double), "Quat must be four packed doubles");
@@ -32,94 +36,9 @@ constexpr hsize_t kTargetChunkBytes = hsize_t(64) << 10;  // 64 KiB
 constexpr hsize_t kMaxChunkBytes = hsize_t(1) << 20;      // 1 MiB
 constexpr hsize_t kMaxFramesPerChunk = 8192;
 
-// Owns one HDF5 identifier and closes it with the matching H5?close function.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
-  Handle& operator=(Handle&& other) noexcept {
-    if (this != &other) {
-      reset();
-      id_ = std::exchange(other.id_, H5I_INVALID_HID);
-      closer_ = other.closer_;
-    }
-    return *this;
-  }
-  ~Handle() { reset(); }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  // Closes now; returns the close status (0 when there was nothing to close).
-  herr_t reset() {
-    herr_t status = 0;
-    if (id_ >= 0 && closer_ != nullptr) status = closer_(id_);
-    id_ = H5I_INVALID_HID;
-    return status;
-  }
-
- private:
-  hid_t id_ = H5I_INVALID_HID;
-  Closer closer_ = nullptr;
-};
-
-herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* data) {
-  auto* text = static_cast<std::string*>(data);
-  if (err != nullptr && err->desc != nullptr && err->desc[0] != '\0') {
-    if (!text->empty()) *text += "; ";
-    *text += err->desc;
-  }
-  return 0;
-}
-
-// The descriptions on the current HDF5 error stack, outermost first; clears the stack.
-std::string take_error_stack() {
-  std::string text;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &text);
-  H5Eclear2(H5E_DEFAULT);
-  std::replace(text.begin(), text.end(), '\n', ' ');  // some descriptions embed a ctime() stamp
-  return text;
-}
-
-// The operating system's message in an HDF5 file-driver error ("... error message = 'X' ..."),
-// or the whole stack when there is none.
-std::string os_reason(const std::string& stack) {
-  const std::string key = "error message = '";
-  const std::size_t from = stack.find(key);
-  if (from != std::string::npos) {
-    const std::size_t begin = from + key.size();
-    const std::size_t to = stack.find('\'', begin);
-    if (to != std::string::npos && to > begin) return stack.substr(begin, to - begin);
-  }
-  return "HDF5 error: " + stack;
-}
-
-// Why `path` cannot be created, from the file system; empty when no reason is apparent.
-std::string create_failure_reason(const std::string& path) {
-  namespace fs = std::filesystem;
-  if (path.empty()) return "the path is empty";
-  std::error_code ec;
-  const fs::path file(path);
-  fs::path dir = file.parent_path();
-  if (dir.empty()) dir = ".";
-  const fs::file_status dir_status = fs::status(dir, ec);
-  if (!fs::exists(dir_status)) return "directory '" + dir.string() + "' does not exist";
-  if (!fs::is_directory(dir_status)) return "'" + dir.string() + "' is not a directory";
-  const fs::file_status file_status = fs::status(file, ec);
-  if (fs::is_directory(file_status)) return "the path is a directory";
-  if (fs::exists(file_status)) {
-    if (::access(path.c_str(), W_OK) != 0) return "no permission to overwrite the existing file";
-  } else if (::access(dir.c_str(), W_OK | X_OK) != 0) {
-    return "no permission to create a file in directory '" + dir.string() + "'";
-  }
-  return "";
-}
-
 }  // namespace
 
-struct Hdf5Writer::Impl {
+struct Hdf5Writer::Impl : h5::Ops {
   enum class State { created, begun, ended };
 
   // One extendible (T, N, columns) float64 dataset.
@@ -137,80 +56,6 @@ struct Hdf5Writer::Impl {
   hsize_t n_bodies = 0;
   hsize_t n_frames = 0;
 
-  [[noreturn]] void fail(const std::string& what) const {
-    const std::string stack = take_error_stack();
-    throw std::runtime_error("Hdf5Writer('" + path + "'): " + what + " failed" +
-                             (stack.empty() ? std::string() : ": " + stack));
-  }
-  hid_t check_id(hid_t id, const std::string& what) const {
-    if (id < 0) fail(what);
-    return id;
-  }
-  void check(herr_t status, const std::string& what) const {
-    if (status < 0) fail(what);
-  }
-
-  // --- building blocks -----------------------------------------------------------------------
-  // Object creation properties without modification times, so that the same run gives the same
-  // bytes.
-  Handle untimed(hid_t property_class) const {
-    Handle plist(check_id(H5Pcreate(property_class), "creating creation properties"), H5Pclose);
-    check(H5Pset_obj_track_times(plist.get(), 0), "setting creation properties");
-    return plist;
-  }
-  Handle group(hid_t parent, const std::string& name) const {
-    Handle gcpl = untimed(H5P_GROUP_CREATE);
-    return Handle(check_id(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
-                           "creating group '" + name + "'"),
-                  H5Gclose);
-  }
-  Handle simple_space(const std::vector<hsize_t>& dims, const hsize_t* maxdims = nullptr) const {
-    if (dims.empty()) return Handle(check_id(H5Screate(H5S_SCALAR), "creating a dataspace"), H5Sclose);
-    return Handle(check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims),
-                           "creating a dataspace"),
-                  H5Sclose);
-  }
-  // An attribute of shape `dims` (empty: scalar) from `data`.
-  void attribute(hid_t object, const std::string& name, hid_t file_type, hid_t mem_type,
-                 const std::vector<hsize_t>& dims, const void* data) const {
-    Handle space = simple_space(dims);
-    Handle attr(check_id(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                         "creating attribute '" + name + "'"),
-                H5Aclose);
-    check(H5Awrite(attr.get(), mem_type, data), "writing attribute '" + name + "'");
-  }
-  void attr_double(hid_t object, const std::string& name, double value) const {
-    attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &value);
-  }
-  void attr_doubles(hid_t object, const std::string& name, const std::vector<hsize_t>& dims,
-                    const double* values) const {
-    attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, values);
-  }
-  void attr_int(hid_t object, const std::string& name, int value) const {
-    attribute(object, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}, &value);
-  }
-  // A scalar variable-length UTF-8 string (h5py reads it as str).
-  void attr_string(hid_t object, const std::string& name, const std::string& value) const {
-    Handle type(check_id(H5Tcopy(H5T_C_S1), "creating a string type"), H5Tclose);
-    check(H5Tset_size(type.get(), H5T_VARIABLE), "creating a string type");
-    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "creating a string type");
-    const char* text = value.c_str();
-    attribute(object, name, type.get(), type.get(), {}, &text);
-  }
-  // A fixed-size, contiguous dataset; a zero-size one is created and left unwritten.
-  void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
-               const std::vector<hsize_t>& dims, const void* data) const {
-    Handle space = simple_space(dims);
-    Handle dcpl = untimed(H5P_DATASET_CREATE);
-    Handle dset(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                    H5P_DEFAULT),
-                         "creating dataset '" + name + "'"),
-                H5Dclose);
-    hsize_t size = 1;
-    for (hsize_t d : dims) size *= d;
-    if (size > 0) check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-                        "writing dataset '" + name + "'");
-  }
   // An empty dataset of shape (0, inner...) extendible along the first axis, chunked.
   Handle extendible(hid_t parent, const std::string& name, hid_t file_type, std::vector<hsize_t> inner,
                     hsize_t element_bytes) const {
@@ -299,14 +144,8 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
   attr_double(root, "time_step", world.dt());
   const Vec3& g = world.gravity();
   attr_doubles(root, "gravity", {3}, g.data());
-  // The skin in effect: world.skin, or the core's documented default (0.2 x the smallest member
-  // radius) when world.skin <= 0.
-  double skin = world.skin;
-  if (!(skin > 0.0)) {
-    double min_radius = std::numeric_limits<double>::infinity();
-    for (const auto& t : world.templates()) min_radius = std::min(min_radius, t->min_radius());
-    skin = std::isfinite(min_radius) ? 0.2 * min_radius : 0.0;
-  }
+  // The skin in effect (world.skin, or the core's default).
+  const double skin = world.effective_skin();
   attr_double(root, "skin", skin);
 
   // Materials.
@@ -397,27 +236,10 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
 
 Hdf5Writer::Hdf5Writer(std::string path) : impl_(std::make_unique<Impl>()) {
   impl_->path = std::move(path);
-  const std::string& p = impl_->path;
-  // Errors are reported through exceptions, not printed by the library.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-
-  // Create the file now, so that a bad path fails before the run, not at its first frame.
-  // Library version bounds: the 1.8 format (no superblock status flags, so a file that was never
-  // closed still opens; readable by HDF5 1.8 and later).
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18) < 0)
-    impl_->fail("creating file access properties");
-  // No modification times in object headers (the root group's included): same run, same bytes.
-  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  if (!fcpl.valid() || H5Pset_obj_track_times(fcpl.get(), 0) < 0) impl_->fail("creating file creation properties");
-  const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
-  if (file < 0) {
-    const std::string stack = take_error_stack();
-    const std::string reason = create_failure_reason(p);
-    throw std::invalid_argument("Hdf5Writer: cannot create file '" + p + "': " +
-                                (reason.empty() ? os_reason(stack) : reason));
-  }
-  impl_->file = Handle(file, H5Fclose);
+  impl_->context = "Hdf5Writer('" + impl_->path + "')";
+  // Create the file now, so that a bad path fails before the run, not at its first frame. The
+  // 1.8 format has no superblock status flags, so a file that was never closed still opens.
+  impl_->file = h5::create_file(impl_->path, "Hdf5Writer");
 }
 
 Hdf5Writer::~Hdf5Writer() {

@@ -1,6 +1,6 @@
 # The test reads files back with the HDF5 C API, so it links HDF5 itself.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_executable(test_hdf5_writer test_hdf5_writer.cpp)
+add_executable(test_hdf5_writer test_hdf5_writer.cpp test_template_file.cpp)
 target_link_libraries(test_hdf5_writer PRIVATE clumpdem::hdf5 hdf5::hdf5 GTest::gtest_main)
 target_compile_options(test_hdf5_writer PRIVATE -Wall -Wextra)
 # Prefixed so that `ctest -R hdf5` selects them.
