@@ -7,6 +7,7 @@ add_library(clumpdem_core
   src/template.cpp
   src/broadphase.cpp
   src/world.cpp
+  src/sphere_tree.cpp
   src/voxel_grid.cpp
   src/shapes.cpp
   src/mesh.cpp

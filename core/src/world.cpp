@@ -136,6 +136,20 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
     const int mi = material_index(tmpl->material());
     templates_.push_back(tmpl);
     template_material_.push_back(mi);
+    // Midphase tree and the member overlap lists (a tree self-query without margin).
+    TemplateMidphase mid{SphereTree(tmpl->sphere_centers(), tmpl->sphere_radii()), {}, {}};
+    const int n = tmpl->n_spheres();
+    std::vector<std::pair<int, int>> self;
+    if (n > 1) mid.tree.query_pairs(mid.tree, Mat3::Identity(), Vec3::Zero(), 0.0, self);
+    std::sort(self.begin(), self.end());
+    mid.overlap_first.assign(n + 1, 0);
+    for (const auto& [i, k] : self)
+      if (i != k) {
+        mid.overlap.push_back(k);
+        ++mid.overlap_first[i + 1];
+      }
+    for (int i = 0; i < n; ++i) mid.overlap_first[i + 1] += mid.overlap_first[i];
+    template_midphase_.push_back(std::move(mid));
     ti = static_cast<int>(templates_.size()) - 1;
   }
 
@@ -417,24 +431,75 @@ void World::rebuild_neighbors() {
   body_pairs_.clear();
   broadphase_->find_pairs(boxes_, body_pairs_);
 
-  // Member sphere pairs of the candidate body pairs whose gap is below the skin.
+  // Member sphere pairs of the candidate body pairs whose gap is below the skin. Two plain
+  // spheres are tested directly; otherwise the midphase: the tree of the body with more
+  // members is queried with the other's tree posed in its frame, with the skin enlarged by a
+  // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
+  // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
   std::vector<PairSlot> pairs;
+  std::vector<std::pair<int, int>> candidates;
   for (auto [a, b] : body_pairs_) {
     if (a > b) std::swap(a, b);
     const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
-    for (int i = body_first_sphere_[a]; i < body_first_sphere_[a] + na; ++i)
-      for (int j = body_first_sphere_[b]; j < body_first_sphere_[b] + nb; ++j)
-        if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
-          pairs.push_back(PairSlot{pair_key(i, j)});
+    const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
+    auto test = [&](int i, int j) {
+      if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
+        pairs.push_back(PairSlot{pair_key(i, j)});
+    };
+    if (na == 1 && nb == 1) {
+      test(fa, fb);
+      continue;
+    }
+    // P: the body whose frame the query runs in (more members), Q: the other.
+    const bool a_is_p = na >= nb;
+    const int p = a_is_p ? a : b, q = a_is_p ? b : a;
+    const Mat3 rp_t = quat_to_matrix(orientation_[p]).transpose();
+    const Mat3 rotation = rp_t * quat_to_matrix(orientation_[q]);
+    const Vec3 translation = rp_t * (position_[q] - position_[p]);
+    const double slack = 1e-9 * (sk + position_[p].norm() + position_[q].norm() +
+                                 templates_[body_template_[p]]->bounding_radius() +
+                                 templates_[body_template_[q]]->bounding_radius());
+    candidates.clear();
+    template_midphase_[body_template_[p]].tree.query_pairs(template_midphase_[body_template_[q]].tree, rotation,
+                                                           translation, sk + slack, candidates);
+    for (const auto& [ip, jq] : candidates) {
+      if (a_is_p)
+        test(fa + ip, fb + jq);
+      else
+        test(fa + jq, fb + ip);
+    }
   }
   std::sort(pairs.begin(), pairs.end(), [](const PairSlot& x, const PairSlot& y) { return x.key < y.key; });
 
-  // Sphere-wall pairs within the skin (sorted by construction).
+  // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
+  // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
+  // the candidates are decided by the world-frame test.
   std::vector<PairSlot> wall_pairs;
-  for (int s = 0; s < n_spheres(); ++s)
-    for (int w = 0; w < static_cast<int>(walls_.size()); ++w)
-      if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
-        wall_pairs.push_back(PairSlot{pair_key(s, w)});
+  std::vector<int> members;
+  const int n_walls = static_cast<int>(walls_.size());
+  auto wall_test = [&](int s, int w) {
+    if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
+      wall_pairs.push_back(PairSlot{pair_key(s, w)});
+  };
+  for (int b = 0; b < n_bodies() && n_walls > 0; ++b) {
+    const Template& t = *templates_[body_template_[b]];
+    const int first = body_first_sphere_[b];
+    if (t.n_spheres() == 1) {
+      for (int w = 0; w < n_walls; ++w) wall_test(first, w);
+      continue;
+    }
+    const Mat3 r_t = quat_to_matrix(orientation_[b]).transpose();
+    for (int w = 0; w < n_walls; ++w) {
+      const Wall& wall = walls_[w];
+      const double slack = 1e-9 * (sk + position_[b].norm() + wall.point.norm() + t.bounding_radius());
+      members.clear();
+      template_midphase_[body_template_[b]].tree.query_plane(r_t * wall.normal,
+                                                             (position_[b] - wall.point).dot(wall.normal),
+                                                             sk + slack, members);
+      for (int k : members) wall_test(first + k, w);
+    }
+  }
+  std::sort(wall_pairs.begin(), wall_pairs.end(), [](const PairSlot& x, const PairSlot& y) { return x.key < y.key; });
 
   // Carry the history of pairs present in both the old and the new list.
   auto carry = [](const std::vector<PairSlot>& old_list, std::vector<PairSlot>& new_list) {
@@ -454,6 +519,20 @@ void World::rebuild_neighbors() {
   built_skin_ = sk;
   neighbors_valid_ = true;
   ++rebuilds_;
+}
+
+// A contact of member `local` of `body` at the surface point s (the point of its undeformed
+// surface on the contact normal) is buried when s lies inside another member k of the same
+// body by more than a relative 1e-6: |s - c_k| < r_k (1 - 1e-6). Only members that overlap
+// others in the template (precomputed lists) are checked; a plain sphere never is.
+bool World::buried(int body, int local, const Vec3& s) const {
+  const TemplateMidphase& mid = template_midphase_[body_template_[body]];
+  const int first = body_first_sphere_[body];
+  for (int e = mid.overlap_first[local]; e < mid.overlap_first[local + 1]; ++e) {
+    const int k = first + mid.overlap[e];
+    if ((s - sphere_position_[k]).norm() < sphere_radius_[k] * (1.0 - 1e-6)) return true;
+  }
+  return false;
 }
 
 const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
@@ -484,8 +563,16 @@ void World::compute_forces() {
       continue;
     }
     const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
-    const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const int a = sphere_body_[i], b = sphere_body_[j];
+    // Buried contacts (the surface of i or of j there is inside the own clump): no force, no history.
+    if (filter_buried_contacts &&
+        (buried(a, i - body_first_sphere_[a], sphere_position_[i] + sphere_radius_[i] * n) ||
+         buried(b, j - body_first_sphere_[b], sphere_position_[j] - sphere_radius_[j] * n))) {
+      slot.touching = false;
+      slot.xi.setZero();
+      continue;
+    }
+    const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const double ma = body_mass(a), mb = body_mass(b);
     const double r_star = sphere_radius_[i] * sphere_radius_[j] / (sphere_radius_[i] + sphere_radius_[j]);
     const PairParams& pp = pair_params(sphere_material(i), sphere_material(j));
@@ -514,8 +601,15 @@ void World::compute_forces() {
       slot.xi.setZero();
       continue;
     }
-    const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
     const int body = sphere_body_[s];
+    // Buried: the member's surface point nearest the wall lies inside another member.
+    if (filter_buried_contacts &&
+        buried(body, s - body_first_sphere_[body], sphere_position_[s] - sphere_radius_[s] * wall.normal)) {
+      slot.touching = false;
+      slot.xi.setZero();
+      continue;
+    }
+    const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
     const PairParams& pp = pair_params(sphere_material(s), wall.material);
     const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n, pp.zeta_t,
                           pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};

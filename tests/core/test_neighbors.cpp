@@ -40,16 +40,26 @@ std::map<Key, double> brute_force(const World& w) {
   }
   std::map<Key, double> out;
   const int n = static_cast<int>(pos.size());
+  // Buried (when the world filters them, docs/method.md "Midphase and buried contacts"): the
+  // member's surface point s on the contact normal lies inside another member k of its body.
+  auto buried = [&](int i, const Vec3& s) {
+    if (!w.filter_buried_contacts) return false;
+    for (int k = 0; k < n; ++k)
+      if (k != i && body[k] == body[i] && (s - pos[k]).norm() < rad[k] * (1.0 - 1e-6)) return true;
+    return false;
+  };
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       if (body[i] == body[j]) continue;  // a clump's own members never interact
       const double d = rad[i] + rad[j] - (pos[j] - pos[i]).norm();
-      if (d > 0) out[Key(body[i], member[i], body[j], member[j], -1)] = d;
+      const Vec3 nrm = (pos[j] - pos[i]).normalized();
+      if (d > 0 && !buried(i, pos[i] + rad[i] * nrm) && !buried(j, pos[j] - rad[j] * nrm))
+        out[Key(body[i], member[i], body[j], member[j], -1)] = d;
     }
     for (int k = 0; k < static_cast<int>(w.walls().size()); ++k) {
       const Wall& wall = w.walls()[k];
       const double d = rad[i] - (pos[i] - wall.point).dot(wall.normal);
-      if (d > 0) out[Key(body[i], member[i], -1, -1, k)] = d;
+      if (d > 0 && !buried(i, pos[i] - rad[i] * wall.normal)) out[Key(body[i], member[i], -1, -1, k)] = d;
     }
   }
   return out;

@@ -304,6 +304,8 @@ PYBIND11_MODULE(_core, m) {
            py::arg("force") = Vec3::Zero(), py::arg("torque") = Vec3::Zero())
       .def_property("dt", &World::dt, &World::set_dt, "time step, s")
       .def_readwrite("check_time_step", &World::check_time_step)
+      .def_readwrite("filter_buried_contacts", &World::filter_buried_contacts,
+                     "skip contacts whose member surface lies inside another member of the same clump (default off)")
       .def_readwrite("skin", &World::skin, "Verlet skin, m (0: 0.2 x the smallest radius)")
       .def_property_readonly("stability_bound", &World::stability_bound, "s")
       .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })

@@ -11,6 +11,7 @@
 
 #include "clumpdem/broadphase.hpp"
 #include "clumpdem/material.hpp"
+#include "clumpdem/sphere_tree.hpp"
 #include "clumpdem/template.hpp"
 #include "clumpdem/types.hpp"
 #include "clumpdem/writer.hpp"
@@ -74,6 +75,10 @@ class World {
   double skin = 0.0;
   // The skin in use, m: `skin` if > 0, else the default.
   double effective_skin() const;
+  // Buried contacts (a member's surface point on the contact normal lies inside another
+  // member of its own clump, docs/method.md "Midphase and buried contacts") produce no force
+  // and are not reported by contacts() when true.
+  bool filter_buried_contacts = false;
 
   // --- running -----------------------------------------------------------------------------
   void step(long n = 1);
@@ -158,6 +163,16 @@ class World {
   std::vector<PairParams> pair_table_;  // n_materials^2, filled by check_scene()
   std::vector<TemplatePtr> templates_;
   std::vector<int> template_material_;
+  // Per template (same index): the midphase tree over its members (body frame), and for each
+  // member the other members it overlaps (CSR: overlap[overlap_first[i] .. overlap_first[i+1]))
+  // for the buried-contact filter (docs/method.md "Midphase and buried contacts").
+  struct TemplateMidphase {
+    SphereTree tree;
+    std::vector<int> overlap_first, overlap;
+  };
+  std::vector<TemplateMidphase> template_midphase_;
+  // Whether the surface point s of member `local` of `body` lies inside another member of it.
+  bool buried(int body, int local, const Vec3& s) const;
   std::vector<Wall> walls_;
 
   // Body state (structure of arrays).
