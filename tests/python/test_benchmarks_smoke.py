@@ -18,3 +18,10 @@ def test_paper_two_spheres_script(tmp_path):
                           "--out", str(tmp_path / "two")], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "two.h5").exists() and (tmp_path / "two.png").stat().st_size > 10000
+
+
+def test_two_clumps_smoke():
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/benchmarks/two_clumps.py"), "--duration",
+                          "0.02", "--h", "3"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "sphere_pair_tests_per_step=" in out.stdout

@@ -323,6 +323,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("n_bodies", &World::n_bodies)
       .def_property_readonly("n_spheres", &World::n_spheres)
       .def_property_readonly("neighbor_rebuilds", &World::neighbor_rebuilds)
+      .def_property_readonly("sphere_pair_candidates", &World::sphere_pair_candidates,
+                             "sphere-sphere pairs in the neighbour list (distance tests per step)")
+      .def_property_readonly("wall_pair_candidates", &World::wall_pair_candidates,
+                             "sphere-wall pairs in the neighbour list (distance tests per step)")
       .def_property_readonly("body_position", [](const World& w) { return to_array(w.body_position()); },
                              "(N, 3) m, centres of mass (copy)")
       .def_property_readonly("body_orientation", [](const World& w) { return to_array(w.body_orientation()); },

@@ -121,6 +121,10 @@ class World {
   std::vector<ContactRecord> contacts() const;
   // How many times the neighbour lists (and so the broadphase) were rebuilt.
   long neighbor_rebuilds() const { return rebuilds_; }
+  // Candidate pairs in the neighbour lists: each is one sphere-sphere (or sphere-wall)
+  // distance test per step in the contact loop.
+  long sphere_pair_candidates() const { return static_cast<long>(sphere_pairs_.size()); }
+  long wall_pair_candidates() const { return static_cast<long>(wall_pairs_.size()); }
 
  private:
   struct PairSlot {
