@@ -29,11 +29,7 @@ def main() -> None:
     ap.add_argument("--out", default="results/paper_aspherical", help="output path prefix")
     args = ap.parse_args()
 
-    kw = dict(friction=args.friction, dt=args.dt)
-    ref = args.out + "_sphere"
-    wall = pc.run_case(pc.build_world(pc.sphere(), pc.sphere(), **kw), ref, args.duration, args.every)
-    print(f"two spheres: {args.duration:g} s simulated in {wall:.2f} s wall time")
-    runs = [(ref + ".h5", "two spheres", "-")]
+    kw, ref, runs = pc.sphere_reference(args)
     a, b = pc.p4(args.h), pc.p2(args.h)
     print(f"P4(16,85): {a.n_spheres} spheres, volume error {a.report()['volume_error']:+.4f}, "
           f"smoothness {a.report()['smoothness']:.3f}; P2(16,30): {b.n_spheres} spheres, "

@@ -192,6 +192,17 @@ def add_common_args(ap) -> None:
     ap.add_argument("--every", type=float, default=1e-3, help="recording interval, s")
 
 
+def sphere_reference(args):
+    """Runs the two-sphere reference case of a script's arguments (--friction, --dt,
+    --duration, --every, --out): returns the world keywords, the reference HDF5 path (without
+    extension) and the plot list started with it."""
+    kw = dict(friction=args.friction, dt=args.dt)
+    ref = args.out + "_sphere"
+    wall = run_case(build_world(sphere(), sphere(), **kw), ref, args.duration, args.every)
+    print(f"two spheres: {args.duration:g} s simulated in {wall:.2f} s wall time")
+    return kw, ref, [(ref + ".h5", "two spheres", "-")]
+
+
 def fmt_dev(d: np.ndarray) -> str:
     """'x .. y .. z ..' of the max over both bodies."""
     m = d.max(axis=0)

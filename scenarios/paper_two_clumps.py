@@ -25,11 +25,7 @@ def main() -> None:
     ap.add_argument("--out", default="results/paper_two_clumps", help="output path prefix")
     args = ap.parse_args()
 
-    kw = dict(friction=args.friction, dt=args.dt)
-    ref = args.out + "_sphere"
-    wall = pc.run_case(pc.build_world(pc.sphere(), pc.sphere(), **kw), ref, args.duration, args.every)
-    print(f"two spheres: {args.duration:g} s simulated in {wall:.2f} s wall time")
-    runs = [(ref + ".h5", "two spheres", "-")]
+    kw, ref, runs = pc.sphere_reference(args)
     for h, style in zip(args.h, ["--", ":", "-."] * 4):
         tpl = pc.p2(h)
         rep = tpl.report()
