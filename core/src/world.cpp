@@ -551,33 +551,77 @@ void World::compute_forces() {
   auto body_mass = [&](int body) { return templates_[body_template_[body]]->mass(); };
   auto sphere_material = [&](int s) { return template_material_[body_template_[sphere_body_[s]]]; };
 
-  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n.
-  for (PairSlot& slot : sphere_pairs_) {
+  // Geometry of a sphere-sphere slot: overlap and unit normal from i to j; false when not
+  // touching or buried (the surface of i or of j there is inside its own clump).
+  auto sphere_contact = [&](const PairSlot& slot, Vec3& n, double& overlap) {
     const int i = key_first(slot.key), j = key_second(slot.key);
     const Vec3 d = sphere_position_[j] - sphere_position_[i];
     const double dist = d.norm();
-    const double overlap = sphere_radius_[i] + sphere_radius_[j] - dist;
-    if (!(overlap > 0.0)) {
-      slot.touching = false;
-      slot.xi.setZero();
-      continue;
-    }
-    const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
+    overlap = sphere_radius_[i] + sphere_radius_[j] - dist;
+    if (!(overlap > 0.0)) return false;
+    n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
     const int a = sphere_body_[i], b = sphere_body_[j];
-    // Buried contacts (the surface of i or of j there is inside the own clump): no force, no history.
-    if (filter_buried_contacts &&
-        (buried(a, i - body_first_sphere_[a], sphere_position_[i] + sphere_radius_[i] * n) ||
-         buried(b, j - body_first_sphere_[b], sphere_position_[j] - sphere_radius_[j] * n))) {
+    return !(filter_buried_contacts &&
+             (buried(a, i - body_first_sphere_[a], sphere_position_[i] + sphere_radius_[i] * n) ||
+              buried(b, j - body_first_sphere_[b], sphere_position_[j] - sphere_radius_[j] * n)));
+  };
+  // Geometry of a sphere-wall slot: the overlap; false when not touching or buried.
+  auto wall_contact = [&](const PairSlot& slot, double& overlap) {
+    const int s = key_first(slot.key);
+    const Wall& wall = walls_[key_second(slot.key)];
+    overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
+    if (!(overlap > 0.0)) return false;
+    const int body = sphere_body_[s];
+    return !(filter_buried_contacts &&
+             buried(body, s - body_first_sphere_[body], sphere_position_[s] - sphere_radius_[s] * wall.normal));
+  };
+  auto sphere_r_star = [&](const PairSlot& slot) {
+    const double ri = sphere_radius_[key_first(slot.key)], rj = sphere_radius_[key_second(slot.key)];
+    return ri * rj / (ri + rj);
+  };
+  auto group_of_pair = [&](const PairSlot& slot) {
+    return pair_key(sphere_body_[key_first(slot.key)], sphere_body_[key_second(slot.key)]);
+  };
+  auto group_of_wall = [&](const PairSlot& slot) {
+    return pair_key(sphere_body_[key_first(slot.key)], -1 - key_second(slot.key));
+  };
+
+  // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as
+  // one contact of the summed normal stiffness, 2 zeta sqrt(m* sum S), shared in proportion to
+  // each sphere contact's stiffness: zeta_i = zeta sqrt(S_i / sum S). S_i ~ sqrt(R*_i d_i)
+  // (one material pair per group), summed in slot order (deterministic).
+  group_stiffness_.clear();
+  if (body_pair_damping) {
+    Vec3 n;
+    double overlap;
+    for (const PairSlot& slot : sphere_pairs_)
+      if (sphere_contact(slot, n, overlap)) group_stiffness_[group_of_pair(slot)] += std::sqrt(sphere_r_star(slot) * overlap);
+    for (const PairSlot& slot : wall_pairs_)
+      if (wall_contact(slot, overlap))
+        group_stiffness_[group_of_wall(slot)] += std::sqrt(sphere_radius_[key_first(slot.key)] * overlap);
+  }
+  auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
+    return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_[group]) : 1.0;
+  };
+
+  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n.
+  for (PairSlot& slot : sphere_pairs_) {
+    Vec3 n;
+    double overlap;
+    if (!sphere_contact(slot, n, overlap)) {
       slot.touching = false;
       slot.xi.setZero();
       continue;
     }
+    const int i = key_first(slot.key), j = key_second(slot.key);
+    const int a = sphere_body_[i], b = sphere_body_[j];
     const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const double ma = body_mass(a), mb = body_mass(b);
-    const double r_star = sphere_radius_[i] * sphere_radius_[j] / (sphere_radius_[i] + sphere_radius_[j]);
+    const double r_star = sphere_r_star(slot);
     const PairParams& pp = pair_params(sphere_material(i), sphere_material(j));
-    const ContactInput ci{pp.e_star, pp.g_star, r_star, ma * mb / (ma + mb), pp.zeta_n, pp.zeta_t, pp.friction,
-                          pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h};
+    const double share = damping_share(group_of_pair(slot), r_star, overlap);
+    const ContactInput ci{pp.e_star, pp.g_star, r_star, ma * mb / (ma + mb), pp.zeta_n * share, pp.zeta_t * share,
+                          pp.friction, pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h};
     // F acts on body b (the j side), -F on body a.
     const Vec3 f = evaluate_contact(ci, slot.xi).force;
     force_[b] += f;
@@ -593,26 +637,20 @@ void World::compute_forces() {
 
   // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.
   for (PairSlot& slot : wall_pairs_) {
-    const int s = key_first(slot.key), w = key_second(slot.key);
-    const Wall& wall = walls_[w];
-    const double overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
-    if (!(overlap > 0.0)) {
+    double overlap;
+    if (!wall_contact(slot, overlap)) {
       slot.touching = false;
       slot.xi.setZero();
       continue;
     }
+    const int s = key_first(slot.key);
+    const Wall& wall = walls_[key_second(slot.key)];
     const int body = sphere_body_[s];
-    // Buried: the member's surface point nearest the wall lies inside another member.
-    if (filter_buried_contacts &&
-        buried(body, s - body_first_sphere_[body], sphere_position_[s] - sphere_radius_[s] * wall.normal)) {
-      slot.touching = false;
-      slot.xi.setZero();
-      continue;
-    }
     const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
     const PairParams& pp = pair_params(sphere_material(s), wall.material);
-    const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n, pp.zeta_t,
-                          pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};
+    const double share = damping_share(group_of_wall(slot), sphere_radius_[s], overlap);
+    const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
+                          pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};
     const Vec3 f = evaluate_contact(ci, slot.xi).force;
     force_[body] += f;
     torque_[body] += (p - position_[body]).cross(f);

@@ -306,6 +306,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("check_time_step", &World::check_time_step)
       .def_readwrite("filter_buried_contacts", &World::filter_buried_contacts,
                      "skip contacts whose member surface lies inside another member of the same clump (default off)")
+      .def_readwrite("body_pair_damping", &World::body_pair_damping,
+                     "damp the sphere contacts of a body pair as one contact of their summed stiffness (default off)")
       .def_readwrite("skin", &World::skin, "Verlet skin, m (0: 0.2 x the smallest radius)")
       .def_property_readonly("stability_bound", &World::stability_bound, "s")
       .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })

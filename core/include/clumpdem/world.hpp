@@ -79,6 +79,10 @@ class World {
   // member of its own clump, docs/method.md "Midphase and buried contacts") produce no force
   // and are not reported by contacts() when true.
   bool filter_buried_contacts = false;
+  // Body-pair damping (option, default off): the sphere contacts between two bodies (or a body
+  // and a wall) share the damping of one contact of their summed stiffness, so that a clump
+  // touching with many spheres keeps the requested restitution (docs/method.md).
+  bool body_pair_damping = false;
 
   // --- running -----------------------------------------------------------------------------
   void step(long n = 1);
@@ -198,6 +202,7 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   std::vector<PairSlot> sphere_pairs_, wall_pairs_;
+  std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
   std::unique_ptr<BroadPhase> broadphase_;
   std::vector<Aabb> boxes_;
   std::vector<std::pair<int, int>> body_pairs_;

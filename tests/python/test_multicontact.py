@@ -1,0 +1,59 @@
+"""Restitution of bodies touching with several spheres at once (issue 4), with the default
+per-sphere damping and with World.body_pair_damping. Measured values are in the comments;
+see docs/method.md "Multi-contact damping"."""
+import numpy as np
+import pytest
+
+import clumpdem as cd
+
+SOFT = cd.Material(young_modulus=1e5, poisson_ratio=0.3, density=500.0, name="soft")
+STEEL = cd.Material(young_modulus=1e11, poisson_ratio=0.3, density=7800.0, name="steel")
+
+
+def bounce(t, e, body_pair_damping, v=1.0):
+    """Normal impact on a steel floor without gravity or friction: rebound speed / impact speed."""
+    w = cd.World(gravity=(0, 0, 0))
+    w.set_interaction(SOFT, STEEL, restitution=e, friction=0.0)
+    w.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=STEEL)
+    lowest = float(np.max(t.sphere_radii - t.sphere_centers[:, 2]))
+    w.add_body(t, position=(0, 0, lowest + 1e-4), velocity=(0, 0, -v))
+    w.body_pair_damping = body_pair_damping
+    w.dt = 1e-5
+    touched = False
+    for _ in range(20000):
+        w.step(10)
+        n = len(w.contacts()["wall"])
+        touched |= n > 0
+        if touched and n == 0:
+            return w.body_velocity[0, 2] / v
+    raise AssertionError("no rebound")
+
+
+def test_single_sphere_is_unchanged():
+    t = cd.Template.sphere(radius=0.03, material=SOFT)
+    for e in (0.5, 0.9):
+        assert bounce(t, e, True) == bounce(t, e, False)
+        assert bounce(t, e, False) == pytest.approx(e, abs=1e-3)
+
+
+def test_flat_dimer():
+    # Two spheres side by side touch the floor together. Per-sphere damping (each contact with
+    # the whole body mass) overdamps: measured 0.366 for e = 0.5, 0.862 for 0.9. Body-pair
+    # damping makes the pair one contact of twice the stiffness: the requested e (0.5001, 0.9000).
+    t = cd.Template.from_spheres([[-0.015, 0, 0], [0.015, 0, 0]], [0.015, 0.015], SOFT, mass_accuracy=8)
+    for e in (0.5, 0.9):
+        assert bounce(t, e, False) < e - 0.03
+        assert bounce(t, e, True) == pytest.approx(e, abs=2e-3)
+
+
+def test_sphere_approximating_clump():
+    # P(12, 30) (884 spheres) on the floor: measured per-sphere e = 2.7e-5 (requested 0.5: the
+    # clump stops dead) and 0.597 (0.9); with body-pair damping 0.4923 and 0.8974. The summed
+    # stiffness of a clump is not exactly Hertzian (more spheres come into contact as it sinks
+    # in), hence the remaining gap. (P2(16, 30): 0.055 / 0.526 per sphere, 0.432 / 0.875 body-pair.)
+    t = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
+                                 mass_accuracy=7)
+    for e, tol in ((0.5, 0.02), (0.9, 0.01)):
+        default, pair = bounce(t, e, False), bounce(t, e, True)
+        assert default < e - 0.15
+        assert abs(pair - e) < tol, (e, pair)
