@@ -57,3 +57,31 @@ def test_sphere_approximating_clump():
         default, pair = bounce(t, e, False), bounce(t, e, True)
         assert default < e - 0.15
         assert abs(pair - e) < tol, (e, pair)
+
+
+def head_on(t, e, body_pair_damping, v=1.0):
+    """Two clumps head-on, no gravity: separation speed / approach speed (0 if they never part)."""
+    w = cd.World(gravity=(0, 0, 0))
+    w.set_interaction(SOFT, SOFT, restitution=e, friction=0.0)
+    w.add_body(t, position=(-0.031, 0, 0), velocity=(v, 0, 0))
+    w.add_body(t, position=(0.031, 0, 0), velocity=(-v, 0, 0))
+    w.body_pair_damping = body_pair_damping
+    w.dt = 1e-5
+    touched = False
+    for _ in range(20000):
+        w.step(10)
+        n = len(w.contacts()["body"])
+        touched |= n > 0
+        if touched and n == 0:
+            return (w.body_velocity[1, 0] - w.body_velocity[0, 0]) / (2 * v)
+    return 0.0
+
+
+def test_clump_on_clump():
+    # Two P(12, 30) clumps head-on at 2 m/s: measured per-sphere e = 0 (requested 0.5: they
+    # never part within 2 s) and 0.342 (0.9); body-pair damping 0.471 and 0.892.
+    t = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
+                                 mass_accuracy=7)
+    assert head_on(t, 0.9, False) < 0.5
+    assert abs(head_on(t, 0.5, True) - 0.5) < 0.04
+    assert abs(head_on(t, 0.9, True) - 0.9) < 0.015
