@@ -41,9 +41,7 @@ def main() -> None:
         wall = pc.run_case(pc.build_world(a, b, turn_a=t, **kw), out, args.duration, args.every)
         dev = pc.deviation(out + ".h5", ref + ".h5")
         print(f"{label}, h = {args.h}: {wall:.2f} s wall time")
-        for k, name in ((0, "P4"), (1, "P2")):
-            print(f"    body {k} ({name}): max deviation x {dev[k, 0]:.3g} m, y {dev[k, 1]:.3g} m, "
-                  f"z {dev[k, 2]:.3g} m")
+        pc.print_deviation(dev, ("P4", "P2"))
         runs.append((out + ".h5", label, style))
     pc.plot_runs(runs, args.out + ".png",
                  f"P4(16,85) (x0 = -1) vs P2(16,30) (x0 = +1), h = {args.h}, {args.duration:g} s")

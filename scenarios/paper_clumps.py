@@ -203,6 +203,13 @@ def sphere_reference(args):
     return kw, ref, [(ref + ".h5", "two spheres", "-")]
 
 
+def print_deviation(dev: np.ndarray, names) -> None:
+    """One line per body: its maximum deviation from the sphere run in x, y, z."""
+    for b, name in enumerate(names):
+        label = f" ({name})" if name else ""
+        print(f"    body {b}{label}: max deviation x {dev[b, 0]:.3g} m, y {dev[b, 1]:.3g} m, z {dev[b, 2]:.3g} m")
+
+
 def fmt_dev(d: np.ndarray) -> str:
     """'x .. y .. z ..' of the max over both bodies."""
     m = d.max(axis=0)

@@ -35,9 +35,7 @@ def main() -> None:
         dev = pc.deviation(out + ".h5", ref + ".h5")
         zlabel = "zeta_t = zeta_n (default)" if zt is None else f"zeta_t = {zt:g}"
         print(f"sphere vs P2(16,30) h = {args.h}, {zlabel}: {wall:.2f} s wall time")
-        for b, name in ((0, "sphere"), (1, "clump ")):
-            print(f"    body {b} ({name}): max deviation x {dev[b, 0]:.3g} m, y {dev[b, 1]:.3g} m, "
-                  f"z {dev[b, 2]:.3g} m")
+        pc.print_deviation(dev, ("sphere", "clump"))
         runs.append((out + ".h5", f"sphere vs P2(16,30) h={args.h}, {zlabel}", style))
     pc.plot_runs(runs, args.out + ".png",
                  f"Sphere (x0 = -1) vs clump P2(16,30) (x0 = +1), h = {args.h}, {args.duration:g} s")

@@ -36,8 +36,7 @@ def main() -> None:
               f"principal inertia {[float(f'{v:.6g}') for v in tpl.principal_inertia]} kg m^2, "
               f"volume error {rep['volume_error']:+.4f}; {wall:.2f} s wall time")
         print(f"  max deviation from the sphere run: {pc.fmt_dev(dev)}")
-        for b in range(2):
-            print(f"    body {b}: x {dev[b, 0]:.3g} m, y {dev[b, 1]:.3g} m, z {dev[b, 2]:.3g} m")
+        pc.print_deviation(dev, ("", ""))
         runs.append((out + ".h5", f"two P2(16,30), h = {h}", style))
     pc.plot_runs(runs, args.out + ".png",
                  f"Two clumps P2(16,30) vs two spheres, e = 0.9, mu = {args.friction}, {args.duration:g} s")

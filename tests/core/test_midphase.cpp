@@ -15,6 +15,7 @@
 
 #include "clumpdem/sphere_tree.hpp"
 #include "clumpdem/world.hpp"
+#include "contact_sets.hpp"
 #include "test_util.hpp"
 
 using namespace clumpdem;
@@ -58,68 +59,6 @@ TemplatePtr make_template(const Members& m, const Material& mat) {
   for (std::size_t k = 0; k < m.centers.size(); ++k) rb = std::max(rb, m.centers[k].norm() + m.radii[k]);
   MassProperties mp = MassProperties::solid_sphere(rb, mat.density);
   return Template::from_spheres(m.centers, m.radii, mat, mp);
-}
-
-// (body a, member a, body b or -1, member b or -1, wall or -1).
-using Key = std::tuple<int, int, int, int, int>;
-
-// Every overlap of member spheres of different bodies and of members with walls, minus the
-// buried ones: the undeformed surface point of a member on the contact normal lies inside
-// another member k of the same body, |s - c_k| < r_k (1 - 1e-6) (docs/method.md).
-std::map<Key, double> brute_force_unburied(const World& w, bool exclude_buried = true) {
-  std::vector<Vec3> pos;
-  std::vector<double> rad;
-  std::vector<int> body, member;
-  for (int b = 0; b < w.n_bodies(); ++b) {
-    const Template& t = *w.templates()[w.body_template()[b]];
-    const Quat& q = w.body_orientation()[b];
-    const Mat3 r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-    for (int k = 0; k < t.n_spheres(); ++k) {
-      pos.push_back(w.body_position()[b] + r * t.sphere_centers()[k]);
-      rad.push_back(t.sphere_radii()[k]);
-      body.push_back(b);
-      member.push_back(k);
-    }
-  }
-  const int n = static_cast<int>(pos.size());
-  auto inside_other = [&](int i, const Vec3& s) {
-    if (!exclude_buried) return false;
-    for (int k = 0; k < n; ++k)
-      if (k != i && body[k] == body[i] && (s - pos[k]).norm() < rad[k] * (1.0 - 1e-6)) return true;
-    return false;
-  };
-  std::map<Key, double> out;
-  for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      if (body[i] == body[j]) continue;
-      const Vec3 d = pos[j] - pos[i];
-      const double overlap = rad[i] + rad[j] - d.norm();
-      if (!(overlap > 0)) continue;
-      const Vec3 nrm = d / d.norm();
-      if (inside_other(i, pos[i] + rad[i] * nrm) || inside_other(j, pos[j] - rad[j] * nrm)) continue;
-      out[Key(body[i], member[i], body[j], member[j], -1)] = overlap;
-    }
-    for (int k = 0; k < static_cast<int>(w.walls().size()); ++k) {
-      const Wall& wall = w.walls()[k];
-      const double overlap = rad[i] - (pos[i] - wall.point).dot(wall.normal);
-      if (!(overlap > 0)) continue;
-      if (inside_other(i, pos[i] - rad[i] * wall.normal)) continue;
-      out[Key(body[i], member[i], -1, -1, k)] = overlap;
-    }
-  }
-  return out;
-}
-
-std::map<Key, double> engine_contacts(const World& w) {
-  std::map<Key, double> out;
-  for (const ContactRecord& c : w.contacts()) {
-    const Key k = c.wall >= 0 ? Key(c.body_a, c.sphere_a, -1, -1, c.wall)
-                              : (c.body_a < c.body_b ? Key(c.body_a, c.sphere_a, c.body_b, c.sphere_b, -1)
-                                                     : Key(c.body_b, c.sphere_b, c.body_a, c.sphere_a, -1));
-    EXPECT_EQ(out.count(k), 0u) << "duplicate contact";
-    out[k] = c.overlap;
-  }
-  return out;
 }
 
 }  // namespace
@@ -208,10 +147,10 @@ TEST(Midphase, WorldClumpContactsEqualBruteForce) {
   long samples = 0, buried = 0;
   for (int k = 0; k < 6; ++k) {
     w.step(k == 0 ? 0 : 50);
-    const auto bf = brute_force_unburied(w);
+    const auto bf = brute_force_contacts(w, true);
     const auto en = engine_contacts(w);
     samples += static_cast<long>(bf.size());
-    buried += static_cast<long>(brute_force_unburied(w, false).size() - bf.size());
+    buried += static_cast<long>(brute_force_contacts(w, false).size() - bf.size());
     EXPECT_EQ(en.size(), bf.size()) << "step " << w.step_count();
     for (const auto& [key, d] : bf) {
       auto it = en.find(key);
@@ -334,10 +273,10 @@ TEST(Midphase, LargeClumpsCostFewTests) {
   w.add_body(t, Vec3::Zero());
   w.add_body(t, Vec3(2 * xmax - 0.01, 0.003, -0.002), matrix_to_quat(rot));
   w.step(0);
-  const auto bf = brute_force_unburied(w);
+  const auto bf = brute_force_contacts(w, true);
   const auto en = engine_contacts(w);
   note("large_clump_world_contacts", static_cast<double>(en.size()));
-  note("large_clump_world_buried", static_cast<double>(brute_force_unburied(w, false).size() - bf.size()));
+  note("large_clump_world_buried", static_cast<double>(brute_force_contacts(w, false).size() - bf.size()));
   EXPECT_GT(bf.size(), 0u);
   EXPECT_EQ(en.size(), bf.size());
   for (const auto& [key, d] : bf) EXPECT_EQ(en.count(key), 1u);

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "clumpdem/world.hpp"
+#include "contact_sets.hpp"
 #include "scenes.hpp"
 #include "test_util.hpp"
 
@@ -18,70 +19,11 @@ using namespace clumpdem_test;
 
 namespace {
 
-// (body a, sphere a, body b or -1, sphere b or -1, wall or -1) -> overlap.
-using Key = std::tuple<int, int, int, int, int>;
-
-// Every overlapping pair of member spheres of different bodies, and every sphere-wall overlap,
-// from the body poses and the templates (member positions recomputed here with Eigen).
-std::map<Key, double> brute_force(const World& w) {
-  std::vector<Vec3> pos;
-  std::vector<double> rad;
-  std::vector<int> body, member;
-  for (int b = 0; b < w.n_bodies(); ++b) {
-    const Template& t = *w.templates()[w.body_template()[b]];
-    const Quat& q = w.body_orientation()[b];
-    const Mat3 r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-    for (int k = 0; k < t.n_spheres(); ++k) {
-      pos.push_back(w.body_position()[b] + r * t.sphere_centers()[k]);
-      rad.push_back(t.sphere_radii()[k]);
-      body.push_back(b);
-      member.push_back(k);
-    }
-  }
-  std::map<Key, double> out;
-  const int n = static_cast<int>(pos.size());
-  // Buried (when the world filters them, docs/method.md "Midphase and buried contacts"): the
-  // member's surface point s on the contact normal lies inside another member k of its body.
-  auto buried = [&](int i, const Vec3& s) {
-    if (!w.filter_buried_contacts) return false;
-    for (int k = 0; k < n; ++k)
-      if (k != i && body[k] == body[i] && (s - pos[k]).norm() < rad[k] * (1.0 - 1e-6)) return true;
-    return false;
-  };
-  for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      if (body[i] == body[j]) continue;  // a clump's own members never interact
-      const double d = rad[i] + rad[j] - (pos[j] - pos[i]).norm();
-      const Vec3 nrm = (pos[j] - pos[i]).normalized();
-      if (d > 0 && !buried(i, pos[i] + rad[i] * nrm) && !buried(j, pos[j] - rad[j] * nrm))
-        out[Key(body[i], member[i], body[j], member[j], -1)] = d;
-    }
-    for (int k = 0; k < static_cast<int>(w.walls().size()); ++k) {
-      const Wall& wall = w.walls()[k];
-      const double d = rad[i] - (pos[i] - wall.point).dot(wall.normal);
-      if (d > 0 && !buried(i, pos[i] - rad[i] * wall.normal)) out[Key(body[i], member[i], -1, -1, k)] = d;
-    }
-  }
-  return out;
-}
-
-std::map<Key, double> engine(const World& w) {
-  std::map<Key, double> out;
-  for (const ContactRecord& c : w.contacts()) {
-    Key k = c.wall >= 0 ? Key(c.body_a, c.sphere_a, -1, -1, c.wall)
-                        : (c.body_a < c.body_b ? Key(c.body_a, c.sphere_a, c.body_b, c.sphere_b, -1)
-                                               : Key(c.body_b, c.sphere_b, c.body_a, c.sphere_a, -1));
-    EXPECT_EQ(out.count(k), 0u) << "duplicate contact";
-    out[k] = c.overlap;
-  }
-  return out;
-}
-
 // Same keys; overlaps equal to 1e-15 m (the positions are computed with a different rotation
 // matrix routine, so they can differ by round-off; r0 = 1e-2 m).
 void compare(const World& w, const std::string& where) {
-  const auto bf = brute_force(w);
-  const auto en = engine(w);
+  const auto bf = brute_force_contacts(w, w.filter_buried_contacts);
+  const auto en = engine_contacts(w);
   EXPECT_EQ(en.size(), bf.size()) << where;
   for (const auto& [k, d] : bf) {
     auto it = en.find(k);
@@ -106,7 +48,7 @@ TEST(Neighbors, StaticDenseSceneMatchesBruteForce) {
   auto w = random_scene(300, 0.2, 0.01, true, 12345u, mats, Vec3::Zero(), 0.0);
   ASSERT_EQ(w->n_bodies(), 300);
   w->step(0);  // evaluates the contacts at the initial state
-  const auto bf = brute_force(*w);
+  const auto bf = brute_force_contacts(*w, w->filter_buried_contacts);
   note("static_scene_contacts", static_cast<double>(bf.size()));
   EXPECT_GT(bf.size(), 200u);
   compare(*w, "static");

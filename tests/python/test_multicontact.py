@@ -10,6 +10,21 @@ SOFT = cd.Material(young_modulus=1e5, poisson_ratio=0.3, density=500.0, name="so
 STEEL = cd.Material(young_modulus=1e11, poisson_ratio=0.3, density=7800.0, name="steel")
 
 
+def run_until_apart(w, body_pair_damping):
+    """Steps (dt = 1e-5 s, at most 2 s) until the bodies have touched and parted again;
+    False if they never part."""
+    w.body_pair_damping = body_pair_damping
+    w.dt = 1e-5
+    touched = False
+    for _ in range(20000):
+        w.step(10)
+        n = len(w.contacts()["body"])
+        touched |= n > 0
+        if touched and n == 0:
+            return True
+    return False
+
+
 def bounce(t, e, body_pair_damping, v=1.0):
     """Normal impact on a steel floor without gravity or friction: rebound speed / impact speed."""
     w = cd.World(gravity=(0, 0, 0))
@@ -17,16 +32,9 @@ def bounce(t, e, body_pair_damping, v=1.0):
     w.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=STEEL)
     lowest = float(np.max(t.sphere_radii - t.sphere_centers[:, 2]))
     w.add_body(t, position=(0, 0, lowest + 1e-4), velocity=(0, 0, -v))
-    w.body_pair_damping = body_pair_damping
-    w.dt = 1e-5
-    touched = False
-    for _ in range(20000):
-        w.step(10)
-        n = len(w.contacts()["wall"])
-        touched |= n > 0
-        if touched and n == 0:
-            return w.body_velocity[0, 2] / v
-    raise AssertionError("no rebound")
+    if not run_until_apart(w, body_pair_damping):
+        raise AssertionError("no rebound")
+    return w.body_velocity[0, 2] / v
 
 
 def test_single_sphere_is_unchanged():
@@ -65,16 +73,9 @@ def head_on(t, e, body_pair_damping, v=1.0):
     w.set_interaction(SOFT, SOFT, restitution=e, friction=0.0)
     w.add_body(t, position=(-0.031, 0, 0), velocity=(v, 0, 0))
     w.add_body(t, position=(0.031, 0, 0), velocity=(-v, 0, 0))
-    w.body_pair_damping = body_pair_damping
-    w.dt = 1e-5
-    touched = False
-    for _ in range(20000):
-        w.step(10)
-        n = len(w.contacts()["body"])
-        touched |= n > 0
-        if touched and n == 0:
-            return (w.body_velocity[1, 0] - w.body_velocity[0, 0]) / (2 * v)
-    return 0.0
+    if not run_until_apart(w, body_pair_damping):
+        return 0.0
+    return (w.body_velocity[1, 0] - w.body_velocity[0, 0]) / (2 * v)
 
 
 def test_clump_on_clump():
