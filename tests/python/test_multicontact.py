@@ -55,13 +55,14 @@ def test_flat_dimer():
 
 
 def test_sphere_approximating_clump():
-    # P(12, 30) (884 spheres) on the floor: measured per-sphere e = 2.7e-5 (requested 0.5: the
-    # clump stops dead) and 0.597 (0.9); with body-pair damping 0.4923 and 0.8974. The summed
-    # stiffness of a clump is not exactly Hertzian (more spheres come into contact as it sinks
-    # in), hence the remaining gap. (P2(16, 30): 0.055 / 0.526 per sphere, 0.432 / 0.875 body-pair.)
+    # P(12, 30) (884 spheres) on the floor, buried contacts filtered (the default): measured
+    # per-sphere e = 3.2e-5 (requested 0.5: the clump stops dead) and 0.623 (0.9); with body-pair
+    # damping 0.5001 and 0.9000. (Without the filter body-pair gave 0.492 / 0.897: buried member
+    # contacts add stiffness that is not the clump surface's. P2(16, 30), filter on: 0.055 / 0.563
+    # per sphere, 0.442 / 0.880 body-pair.)
     t = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
                                  mass_accuracy=7)
-    for e, tol in ((0.5, 0.02), (0.9, 0.01)):
+    for e, tol in ((0.5, 2e-3), (0.9, 2e-3)):
         default, pair = bounce(t, e, False), bounce(t, e, True)
         assert default < e - 0.15
         assert abs(pair - e) < tol, (e, pair)
@@ -79,10 +80,11 @@ def head_on(t, e, body_pair_damping, v=1.0):
 
 
 def test_clump_on_clump():
-    # Two P(12, 30) clumps head-on at 2 m/s: measured per-sphere e = 0 (requested 0.5: they
-    # never part within 2 s) and 0.342 (0.9); body-pair damping 0.471 and 0.892.
+    # Two P(12, 30) clumps head-on at 2 m/s, buried contacts filtered (the default): measured
+    # per-sphere e = 0 (requested 0.5: they never part within 2 s) and 0.569 (0.9); body-pair
+    # damping 0.5001 and 0.9000 (without the filter: 0 / 0.342 and 0.471 / 0.892).
     t = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
                                  mass_accuracy=7)
-    assert head_on(t, 0.9, False) < 0.5
-    assert abs(head_on(t, 0.5, True) - 0.5) < 0.04
-    assert abs(head_on(t, 0.9, True) - 0.9) < 0.015
+    assert head_on(t, 0.9, False) < 0.7
+    assert abs(head_on(t, 0.5, True) - 0.5) < 2e-3
+    assert abs(head_on(t, 0.9, True) - 0.9) < 2e-3

@@ -305,7 +305,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property("dt", &World::dt, &World::set_dt, "time step, s")
       .def_readwrite("check_time_step", &World::check_time_step)
       .def_readwrite("filter_buried_contacts", &World::filter_buried_contacts,
-                     "skip contacts whose member surface lies inside another member of the same clump (default off)")
+                     "skip contacts whose member surface lies inside another member of the same clump (default on)")
       .def_readwrite("body_pair_damping", &World::body_pair_damping,
                      "damp the sphere contacts of a body pair as one contact of their summed stiffness (default off)")
       .def_readwrite("skin", &World::skin, "Verlet skin, m (0: 0.2 x the smallest radius)")

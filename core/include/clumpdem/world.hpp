@@ -77,8 +77,8 @@ class World {
   double effective_skin() const;
   // Buried contacts (a member's surface point on the contact normal lies inside another
   // member of its own clump, docs/method.md "Midphase and buried contacts") produce no force
-  // and are not reported by contacts() when true.
-  bool filter_buried_contacts = false;
+  // and are not reported by contacts() when true (the default).
+  bool filter_buried_contacts = true;
   // Body-pair damping (option, default off): the sphere contacts between two bodies (or a body
   // and a wall) share the damping of one contact of their summed stiffness, so that a clump
   // touching with many spheres keeps the requested restitution (docs/method.md).
