@@ -9,36 +9,25 @@ of the stepping loop alone (setup excluded, as for the peers), and peak resident
 
     .venv/bin/python scenarios/benchmarks/settle_spheres.py --nz 10 --steps 10000
     .venv/bin/python scenarios/benchmarks/settle_spheres.py --nz 40 --steps 2500
+
+Side by side with LIGGGHTS and LAMMPS: scenarios/benchmarks/compare.py --case settle_spheres.
 """
 from __future__ import annotations
 
-import argparse
-import resource
-import time
-
 import numpy as np
 
-import clumpdem as cd
+import _common
+
+_common.threads_from_argv()  # OMP_NUM_THREADS before the compiled module loads
+import clumpdem as cd  # noqa: E402
 
 SPACING = 2.2e-3
-RADIUS = 1e-3
-
-
-def peak_rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+RADIUS = _common.RADIUS
 
 
 def build(nx: int, nz: int, seed: int = 1, broadphase: str = "bullet") -> cd.World:
-    mat = cd.Material(young_modulus=1e7, poisson_ratio=0.3, density=2500.0, name="glass")
-    world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
-    world.set_interaction(mat, mat, restitution=0.5, friction=0.5)
-    length = nx * SPACING
-    # Floor and four side walls; open top.
-    world.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=mat)
-    world.add_plane(point=(0, 0, 0), normal=(1, 0, 0), material=mat)
-    world.add_plane(point=(length, 0, 0), normal=(-1, 0, 0), material=mat)
-    world.add_plane(point=(0, 0, 0), normal=(0, 1, 0), material=mat)
-    world.add_plane(point=(0, length, 0), normal=(0, -1, 0), material=mat)
+    mat = _common.glass(cd)
+    world = _common.new_world(cd, mat, nx * SPACING, broadphase)
     ball = cd.Template.sphere(radius=RADIUS, material=mat)
     rng = np.random.default_rng(seed)
     for k in range(nz):
@@ -46,34 +35,16 @@ def build(nx: int, nz: int, seed: int = 1, broadphase: str = "bullet") -> cd.Wor
             for i in range(nx):
                 pos = ((i + 0.5) * SPACING, (j + 0.5) * SPACING, (k + 0.5) * SPACING)
                 world.add_body(ball, position=pos, velocity=rng.uniform(-0.01, 0.01, 3))
-    world.dt = 5e-6
-    world.skin = 2e-4  # as the peers' neighbor 0.0002
+    _common.finish_setup(world)
     return world
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description="settle_spheres benchmark")
-    ap.add_argument("--nx", type=int, default=40)
-    ap.add_argument("--nz", type=int, default=10)
-    ap.add_argument("--steps", type=int, default=10000)
-    ap.add_argument("--broadphase", default="bullet")
-    args = ap.parse_args()
-
-    rss0 = peak_rss_bytes()
+    args = _common.parse_args("settle_spheres benchmark", nx=40, nz=10)
+    rss0 = _common.peak_rss_bytes()
     world = build(args.nx, args.nz, broadphase=args.broadphase)
-    world.step(1)  # first neighbour build and forces, outside the timed loop
-    start = time.perf_counter()
-    world.step(args.steps)
-    loop = time.perf_counter() - start
-    n = world.n_spheres
-    contacts = world.contacts()
-    sphere_contacts = int((contacts["wall"] < 0).sum())
-    rss = peak_rss_bytes()
-    print(f"settle_spheres N={n} steps={args.steps} broadphase={world.broadphase}")
-    print(f"loop_s={loop:.3f} sphere_steps_per_s={n * args.steps / loop:.4g}")
-    print(f"peak_rss_bytes={rss} per_sphere={rss / n:.0f} world_per_sphere={(rss - rss0) / n:.0f}")
-    print(f"contacts_per_sphere={2 * sphere_contacts / n:.3f} neighbor_rebuilds={world.neighbor_rebuilds} "
-          f"ke={world.kinetic_energy():.4g} J")
+    loop = _common.timed_loop(world, args.steps)
+    _common.report("settle_spheres", world, args.steps, loop, rss0)
 
 
 if __name__ == "__main__":

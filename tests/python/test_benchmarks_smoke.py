@@ -1,7 +1,11 @@
 """The benchmark scripts run (tiny sizes, no timing assertions)."""
+import json
 import os
+import shutil
 import subprocess
 import sys
+
+import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -25,3 +29,40 @@ def test_two_clumps_smoke():
                           "0.02", "--h", "3"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "sphere_pair_tests_per_step=" in out.stdout
+
+
+def test_settle_clumps_smoke():
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/benchmarks/settle_clumps.py"),
+                          "--nx", "3", "--nz", "2", "--steps", "200", "--threads", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "settle_clumps N=144 steps=200" in out.stdout and "clumps=18" in out.stdout
+    assert "sphere_steps_per_s=" in out.stdout and "clump_steps_per_s=" in out.stdout
+    assert "contacts_per_sphere=" in out.stdout and "per_sphere=" in out.stdout
+
+
+def _compare(tmp_path, case, peers):
+    js = tmp_path / f"{case}.json"
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/benchmarks/compare.py"), "--case", case,
+                          "--nz", "1", "--steps", "20", "--reps", "1", "--peers", peers, "--json", str(js)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    return out.stdout, json.loads(js.read_text())
+
+
+def test_compare_clumpdem_only(tmp_path):
+    stdout, data = _compare(tmp_path, "settle_clumps", "none")
+    assert "clumpdem/code" in stdout
+    s = data["summary"]["clumpdem"]
+    assert s["ok_runs"] == 1 and s["n_spheres"] == 3200 and s["median"] > 0 and s["peak_rss_per_sphere"] > 0
+
+
+def test_compare_with_installed_peers(tmp_path):
+    peers = [p for p, exe in (("liggghts", "liggghts"), ("lammps", "lmp")) if shutil.which(exe)]
+    if not peers or not os.path.isdir(os.path.join(ROOT, "..", "shared", "benchmarks")):
+        pytest.skip("neither LIGGGHTS nor LAMMPS installed (or no ../shared/benchmarks)")
+    stdout, data = _compare(tmp_path, "settle_spheres", ",".join(peers))
+    for p in peers:
+        s = data["summary"][p]
+        assert s["ok_runs"] == 1 and s["n_spheres"] == 1600 and s["median"] > 0 and s["peak_rss_per_sphere"] > 0
+        assert s["clumpdem_ratio"] > 0

@@ -1,0 +1,277 @@
+#!/usr/bin/env python3
+"""clumpdem side by side with its peers on one benchmark case, in one invocation.
+
+Runs clumpdem (scenarios/benchmarks/<case>.py) and, where installed, LIGGGHTS (``liggghts``),
+LAMMPS (``lmp``) and YADE (``yade``) on the case defined by ../shared/benchmarks/<case>/ (the
+peers' own input scripts), each as a child process, repetitions interleaved (rep 1 of every
+code, then rep 2, ...), and prints per code the median and range of sphere-steps per second,
+peak resident bytes per sphere, contacts per sphere and kinetic energy at the end, and the
+ratio clumpdem / peer of the medians.
+
+Usage (from the repository root)::
+
+    .venv/bin/python scenarios/benchmarks/compare.py --case settle_spheres --nz 10 --steps 10000
+    .venv/bin/python scenarios/benchmarks/compare.py --case settle_clumps --nz 5 --steps 10000 --reps 3
+    .venv/bin/python scenarios/benchmarks/compare.py --case settle_spheres --nz 1 --steps 50 --reps 1 \\
+        --peers none --json /tmp/cmp.json
+
+Options: ``--case {settle_spheres,settle_clumps}``, ``--nz`` (layers: 40 x 40 x nz spheres or
+20 x 20 x nz clumps of 8), ``--steps`` (timed steps), ``--reps`` (default 3), ``--threads K``
+(clumpdem: ``OMP_NUM_THREADS=K`` in its environment and ``--threads K``; peers always
+``OMP_NUM_THREADS=1``), ``--peer-ranks R`` (MPI ranks for LIGGGHTS/LAMMPS, default 1: run
+without mpirun; R > 1 runs ``mpirun --allow-run-as-root -np R``, YADE gets ``-jR``),
+``--peers`` (comma list of liggghts, lammps, yade, or ``none``; default all three, those not
+installed are skipped with a note), ``--shared PATH`` (the benchmark inputs; default
+ROOT/../shared/benchmarks), ``--json PATH`` (every run and the summary), ``--timeout`` (s per run).
+
+Figures: sphere-steps/s = N x steps / loop seconds with each code's own loop timer, setup
+excluded: LIGGGHTS and LAMMPS "Loop time of X on P procs for S steps with N atoms" (the last
+such line: LIGGGHTS's clump input inserts in an untimed 1-step run first), YADE's RESULT line,
+clumpdem's ``sphere_steps_per_s=``. Peak RSS is the child's ``ru_maxrss`` from ``os.wait4``
+(with mpirun: the largest single process, not the sum over ranks). Peers run in a temporary
+directory holding a copy of their input (they write log files there).
+
+LIGGGHTS's settle_clumps starts from random positions (no lattice insertion for multisphere
+templates) with union-volume masses, so its end state differs from the others' (see
+../shared/benchmarks/settle_clumps/README.md); its template's Monte Carlo mass integration and
+the insertion take a few seconds of setup that are not timed.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+CASES = ("settle_spheres", "settle_clumps")
+PEERS = ("liggghts", "lammps", "yade")
+EXECUTABLES = {"liggghts": "liggghts", "lammps": "lmp", "yade": "yade"}
+LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+KV_RE = re.compile(r"([A-Za-z_]+)=([^\s]+)")
+
+
+def run_child(cmd: list[str], cwd: str, env: dict, log_path: str, timeout: float) -> dict:
+    """Runs cmd with stdout+stderr to log_path; returns exit code, wall time, peak RSS, output."""
+    start = time.perf_counter()
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=log, stderr=subprocess.STDOUT)
+        deadline = start + timeout
+        while True:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.perf_counter() > deadline:
+                proc.kill()
+                pid, status, usage = os.wait4(proc.pid, 0)
+                break
+            time.sleep(0.02)
+    proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here, so Popen must not wait
+    wall = time.perf_counter() - start
+    with open(log_path, errors="replace") as f:
+        text = f.read()
+    return {"rc": proc.returncode, "process_wall_s": wall, "peak_rss_bytes": usage.ru_maxrss * 1024,
+            "output": text, "timed_out": wall > timeout}
+
+
+def parse_clumpdem(text: str) -> dict:
+    kv = dict(KV_RE.findall(text))
+    head = re.search(r"settle_\w+ N=(\d+) steps=(\d+)", text)
+    if head is None or "sphere_steps_per_s" not in kv:
+        raise ValueError("no clumpdem result lines")
+    out = {"n_spheres": int(head.group(1)), "steps": int(head.group(2)), "loop_s": float(kv["loop_s"]),
+           "sphere_steps_per_s": float(kv["sphere_steps_per_s"])}
+    for key in ("contacts_per_sphere", "ke", "neighbor_rebuilds", "clump_steps_per_s"):
+        if key in kv:
+            out[key] = float(kv[key])
+    return out
+
+
+def parse_lammps_like(text: str) -> dict:
+    """LIGGGHTS / LAMMPS: the last 'Loop time' line and the thermo row just before it."""
+    lines = text.splitlines()
+    loop_idx = [i for i, line in enumerate(lines) if LOOP_RE.search(line)]
+    if not loop_idx:
+        raise ValueError("no 'Loop time' line")
+    last = loop_idx[-1]
+    m = LOOP_RE.search(lines[last])
+    loop, procs, steps, atoms = float(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4))
+    out = {"n_spheres": atoms, "steps": steps, "loop_s": loop, "procs": procs,
+           "sphere_steps_per_s": atoms * steps / loop}
+    header, row = None, None
+    for line in lines[:last]:
+        tok = line.split()
+        if tok and tok[0] == "Step":
+            header, row = tok, None
+        elif header and len(tok) == len(header):
+            try:
+                row = [float(t) for t in tok]
+            except ValueError:
+                pass
+    if header and row:
+        cols = dict(zip(header, row))
+        for name in ("KinEng", "c_kea", "kems", "c_kems"):
+            if name in cols:
+                out["ke"] = cols[name]
+        for name in ("cavg", "c_cavg"):
+            if name in cols:
+                out["contacts_per_sphere"] = cols[name]
+    return out
+
+
+def parse_yade(text: str) -> dict:
+    line = next((ln for ln in text.splitlines() if ln.startswith("RESULT")), None)
+    if line is None:
+        raise ValueError("no RESULT line")
+    kv = dict(KV_RE.findall(line))
+    return {"n_spheres": int(kv["N"]), "steps": int(kv["steps"]), "loop_s": float(kv["loop_s"]),
+            "sphere_steps_per_s": float(kv["pstep_per_s"]),
+            "contacts_per_sphere": float(kv["pp_contacts_per_particle"]), "ke": float(kv["ke"])}
+
+
+def command(code: str, args, case_dir: str) -> tuple[list[str], str | None]:
+    """The child's command line and the input file to copy into its directory (None: clumpdem)."""
+    nz, steps, ranks = str(args.nz), str(args.steps), args.peer_ranks
+    if code == "clumpdem":
+        return ([args.python, os.path.join(HERE, f"{args.case}.py"), "--nz", nz, "--steps", steps,
+                 "--threads", str(args.threads)], None)
+    if code == "yade":
+        return ["yade", "-n", "-x", f"-j{ranks}", "settle.py", nz, steps], os.path.join(case_dir, "yade", "settle.py")
+    exe = EXECUTABLES[code]
+    cmd = [exe, "-in", "in.settle", "-var", "nz", nz, "-var", "nsteps", steps]
+    if ranks > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "-np", str(ranks)] + cmd
+    return cmd, os.path.join(case_dir, code, "in.settle")
+
+
+def summarize(runs: list[dict]) -> dict:
+    ok = [r for r in runs if "sphere_steps_per_s" in r]
+    if not ok:
+        return {"ok_runs": 0}
+    rates = [r["sphere_steps_per_s"] for r in ok]
+    s = {"ok_runs": len(ok), "n_spheres": ok[0]["n_spheres"], "steps": ok[0]["steps"],
+         "median": statistics.median(rates), "min": min(rates), "max": max(rates),
+         "peak_rss_per_sphere": statistics.median(r["peak_rss_bytes"] / r["n_spheres"] for r in ok),
+         "loop_s_median": statistics.median(r["loop_s"] for r in ok)}
+    for key in ("contacts_per_sphere", "ke"):
+        vals = [r[key] for r in ok if key in r]
+        if vals:
+            s[key] = statistics.median(vals)
+    return s
+
+
+def fmt(x, spec=".3g", missing="-"):
+    return missing if x is None else format(x, spec)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description="clumpdem vs LIGGGHTS / LAMMPS / YADE on one benchmark case",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("--case", choices=CASES, default="settle_spheres")
+    ap.add_argument("--nz", type=int, default=None, help="layers (default 10 spheres / 5 clumps)")
+    ap.add_argument("--steps", type=int, default=10000)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--threads", type=int, default=1, help="clumpdem's OpenMP threads (OMP_NUM_THREADS)")
+    ap.add_argument("--peer-ranks", type=int, default=1, help="MPI ranks (YADE: threads) for the peers")
+    ap.add_argument("--peers", default="liggghts,lammps,yade", help="comma list, or 'none'")
+    ap.add_argument("--shared", default=os.path.join(ROOT, "..", "shared", "benchmarks"),
+                    help="folder holding <case>/<code>/ inputs")
+    ap.add_argument("--python", default=sys.executable, help="interpreter for clumpdem's script")
+    ap.add_argument("--json", default=None, help="write every run and the summary here")
+    ap.add_argument("--timeout", type=float, default=1800.0, help="seconds per run")
+    ap.add_argument("--keep", action="store_true", help="keep the peers' temporary directories")
+    args = ap.parse_args()
+    if args.nz is None:
+        args.nz = 10 if args.case == "settle_spheres" else 5
+    case_dir = os.path.abspath(os.path.join(args.shared, args.case))
+
+    codes = ["clumpdem"]
+    requested = [] if args.peers.strip().lower() in ("", "none") else [p.strip().lower() for p in args.peers.split(",")]
+    skipped = {}
+    for peer in requested:
+        if peer not in PEERS:
+            ap.error(f"unknown peer {peer!r} (choose from {', '.join(PEERS)})")
+        if shutil.which(EXECUTABLES[peer]) is None:
+            skipped[peer] = f"'{EXECUTABLES[peer]}' not installed"
+        elif args.peer_ranks > 1 and peer != "yade" and shutil.which("mpirun") is None:
+            skipped[peer] = "mpirun not installed"
+        else:
+            inp = command(peer, args, case_dir)[1]
+            if not os.path.isfile(inp):
+                skipped[peer] = f"no input {inp}"
+            else:
+                codes.append(peer)
+    for peer, why in skipped.items():
+        print(f"# skipping {peer}: {why}")
+
+    print(f"# compare {args.case} nz={args.nz} steps={args.steps} reps={args.reps} threads={args.threads} "
+          f"peer_ranks={args.peer_ranks} codes={','.join(codes)}", flush=True)
+    runs: dict[str, list[dict]] = {c: [] for c in codes}
+    tmp_root = tempfile.mkdtemp(prefix=f"compare_{args.case}_")
+    for rep in range(1, args.reps + 1):
+        for code in codes:
+            cmd, inp = command(code, args, case_dir)
+            env = os.environ.copy()
+            env["OMP_NUM_THREADS"] = str(args.threads if code == "clumpdem" else 1)
+            workdir = os.path.join(tmp_root, f"{code}_{rep}")
+            os.makedirs(workdir)
+            if inp is not None:
+                shutil.copy(inp, workdir)
+            res = run_child(cmd, workdir if inp is not None else ROOT, env, os.path.join(workdir, "stdout.txt"),
+                            args.timeout)
+            record = {"code": code, "rep": rep, "cmd": cmd, "rc": res["rc"], "process_wall_s": res["process_wall_s"],
+                      "peak_rss_bytes": res["peak_rss_bytes"]}
+            try:
+                if res["rc"] != 0:
+                    raise ValueError(f"exit code {res['rc']}" + (" (timed out)" if res["timed_out"] else ""))
+                parser = {"clumpdem": parse_clumpdem, "yade": parse_yade}.get(code, parse_lammps_like)
+                record.update(parser(res["output"]))
+                print(f"rep {rep} {code:9s} {record['sphere_steps_per_s']:.4g} sphere-steps/s"
+                      f"  loop {record['loop_s']:.2f} s  process {res['process_wall_s']:.1f} s"
+                      f"  peak RSS {res['peak_rss_bytes'] / 2**20:.1f} MiB"
+                      f" ({res['peak_rss_bytes'] / record['n_spheres']:.0f} B/sphere)", flush=True)
+            except ValueError as err:
+                record["error"] = str(err)
+                tail = "\n".join(res["output"].splitlines()[-15:])
+                print(f"rep {rep} {code:9s} FAILED: {err}\n{tail}", flush=True)
+            runs[code].append(record)
+    if not args.keep:
+        shutil.rmtree(tmp_root, ignore_errors=True)
+
+    summary = {c: summarize(runs[c]) for c in codes}
+    base = summary["clumpdem"].get("median")
+    for c in codes[1:]:
+        if base and summary[c].get("median"):
+            summary[c]["clumpdem_ratio"] = base / summary[c]["median"]
+    n = next((s["n_spheres"] for s in summary.values() if s.get("n_spheres")), None)
+    print(f"\n{args.case}, {n} spheres, {args.steps} steps, median of {args.reps} (range); "
+          f"clumpdem threads={args.threads}, peer ranks={args.peer_ranks}")
+    print(f"{'code':9s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
+          f"{'contacts/sph':>12s} {'ke J':>10s} {'clumpdem/code':>13s}")
+    for c in codes:
+        s = summary[c]
+        if not s.get("ok_runs"):
+            print(f"{c:9s} {'failed':>14s}")
+            continue
+        ratio = "-" if c == "clumpdem" else fmt(s.get("clumpdem_ratio"), ".2f")
+        span = f"({s['min']:.3g} - {s['max']:.3g})"
+        print(f"{c:9s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
+              f"{fmt(s.get('contacts_per_sphere'), '.3f'):>12s} {fmt(s.get('ke'), '.4g'):>10s} {ratio:>13s}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"case": args.case, "nz": args.nz, "steps": args.steps, "reps": args.reps,
+                       "threads": args.threads, "peer_ranks": args.peer_ranks, "skipped": skipped,
+                       "summary": summary, "runs": runs}, f, indent=1)
+    failed = any(not summary[c].get("ok_runs") for c in codes)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
