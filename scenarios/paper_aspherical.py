@@ -2,7 +2,7 @@
 """The paper's experiment 4 (method.md section 6): P4(16, 85) turned by 90 degrees vs P2(16, 30).
 
 In the paper (section 4, figure 3) P4(16, 85) is the same sphere of radius 0.03 m built on the
-dim = 16 grid at sparsity 85: fewer spheres (747 there, 1112 here) and a rougher surface, which
+dim = 16 grid at sparsity 85: fewer spheres (747 there, 1168 here) and a rougher surface, which
 the paper calls "aspherical". So here it is ``sphere_clump(dim=16, sparsity=85)``, not an
 ellipsoid. The paper turns it by 90 degrees without naming the axis; the default here is a turn
 of its grid frame about the world y axis (normal to the x-z plane of the motion), --axis picks

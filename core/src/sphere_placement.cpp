@@ -139,29 +139,123 @@ class Stopper {
 };
 
 // ---------------------------------------------------------------------------------------
+// Symmetries of the image (docs/templates.md, "Symmetry"): the signed axis permutations about
+// the centre of the occupied voxels' bounding box that map the occupied set onto itself,
+// detected exactly on the flags. Offsets from that centre are kept in half voxels, so every
+// map is exact integer arithmetic.
+class GridSymmetry {
+ public:
+  explicit GridSymmetry(const VoxelGrid& g) : g_(g) {
+    lo_[0] = lo_[1] = lo_[2] = std::numeric_limits<int>::max();
+    hi_[0] = hi_[1] = hi_[2] = std::numeric_limits<int>::min();
+    for (int i = 0; i < g.nx; ++i)
+      for (int j = 0; j < g.ny; ++j)
+        for (int k = 0; k < g.nz; ++k)
+          if (g.at(i, j, k)) {
+            const int v[3] = {i, j, k};
+            for (int a = 0; a < 3; ++a) {
+              lo_[a] = std::min(lo_[a], v[a]);
+              hi_[a] = std::max(hi_[a], v[a]);
+            }
+          }
+    static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    // perms[0] with no flips, the identity, is tried first and always kept.
+    for (const auto& p : perms) {
+      bool fits = true;  // a permutation needs equal extents along the axes it exchanges
+      for (int a = 0; a < 3; ++a) fits = fits && hi_[p[a]] - lo_[p[a]] == hi_[a] - lo_[a];
+      if (!fits) continue;
+      for (int flips = 0; flips < 8; ++flips) {
+        Map m;
+        for (int a = 0; a < 3; ++a) {
+          m.from[a] = p[a];
+          m.sign[a] = (flips >> a) & 1 ? -1 : 1;
+        }
+        if (m.identity() || preserves(m)) maps_.push_back(m);
+      }
+    }
+  }
+
+  // Number of maps, identity included (1: no symmetry).
+  std::size_t order() const { return maps_.size(); }
+
+  // Twice the offset of voxel (i, j, k) from the centre of the bounding box.
+  void offset(int i, int j, int k, long long o[3]) const {
+    const int v[3] = {i, j, k};
+    for (int a = 0; a < 3; ++a) o[a] = 2LL * v[a] - lo_[a] - hi_[a];
+  }
+  // Image of voxel (i, j, k) under map n.
+  void image(std::size_t n, int i, int j, int k, int out[3]) const {
+    long long o[3];
+    offset(i, j, k, o);
+    const Map& m = maps_[n];
+    for (int a = 0; a < 3; ++a) out[a] = static_cast<int>((m.sign[a] * o[m.from[a]] + lo_[a] + hi_[a]) / 2);
+  }
+
+ private:
+  struct Map {
+    int from[3];  // image axis a takes the offset along axis from[a] ...
+    int sign[3];  // ... times sign[a]
+    bool identity() const {
+      for (int a = 0; a < 3; ++a)
+        if (from[a] != a || sign[a] != 1) return false;
+      return true;
+    }
+  };
+  bool preserves(const Map& m) {
+    maps_.push_back(m);
+    const std::size_t n = maps_.size() - 1;
+    bool ok = true;
+    for (int i = lo_[0]; i <= hi_[0] && ok; ++i)
+      for (int j = lo_[1]; j <= hi_[1] && ok; ++j)
+        for (int k = lo_[2]; k <= hi_[2]; ++k) {
+          int q[3];
+          image(n, i, j, k, q);
+          if (g_.at(i, j, k) != g_.at(q[0], q[1], q[2])) {
+            ok = false;
+            break;
+          }
+        }
+    maps_.pop_back();
+    return ok;
+  }
+  const VoxelGrid& g_;
+  int lo_[3], hi_[3];
+  std::vector<Map> maps_;
+};
+
+// ---------------------------------------------------------------------------------------
 // Medial: inscribed spheres at voxel centres, largest first, with a minimum spacing.
 //
 // Candidate v: the centre c_v of an occupied voxel, radius r_v = EDT(v) - h/2, where EDT(v)
 // is the distance to the nearest empty voxel centre. Along a face of the image the sphere then
 // reaches the voxel boundary (half way to the empty centre), which is where the true surface
 // lies on average, and no empty voxel centre is closer than r_v + h/2 to the centre.
-// Candidates are taken by descending radius (ties: local maxima of the EDT first, then nearer
-// the grid centre, then by index). With s = sparsity / 100, a candidate is rejected when an
-// accepted sphere j has |c_v - c_j| < s r_v; otherwise it is accepted. Since r_j >= r_v and
-// s <= 1, a rejected candidate's voxel centre lies inside sphere j, so without a stopping rule
-// every occupied voxel centre ends inside the union; and any two accepted centres are at least
-// s min(r_i, r_j) apart.
+//
+// Candidates are grouped in orbits under the image's symmetry group G (GridSymmetry; a single
+// voxel each when G is trivial) and taken orbit by orbit: by descending radius, ties broken by
+// local maxima of the EDT first, then nearer the centre of the occupied bounding box, then by
+// the smallest voxel index in the orbit. All of these but the last are invariant under G, so
+// the order does not favour any side of a symmetry plane. With s = sparsity / 100, an orbit
+// is rejected when its first member has an accepted sphere j with |c_v - c_j| < s r_v;
+// otherwise all its members are accepted. The accepted set is a union of orbits, hence
+// G-invariant, so the first member's test decides it for every member (exactly: the test is
+// integer arithmetic on voxel offsets). Since r_j >= r_v and s <= 1, every rejected
+// candidate's voxel centre lies inside some accepted sphere, so without a stopping rule every
+// occupied voxel centre ends inside the union; two accepted centres of different orbits are at
+// least s min(r_i, r_j) apart, two of the same orbit at least one voxel.
 SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
   const double h = g.voxel_size;
   const double s = o.sparsity / 100.0;
   const std::vector<double> edt = g.distance_transform();
   if (edt.size() != g.occupied.size()) fail("distance transform has ", edt.size(), " values for ", g.occupied.size(), " voxels");
   auto value = [&](int i, int j, int k) { return g.at(i, j, k) ? edt[g.index(i, j, k)] : 0.0; };
+  const GridSymmetry sym(g);
 
   struct Candidate {
     double r;           // m
     bool peak;          // a local maximum of the EDT over the 26 neighbours
-    long long centre2;  // squared distance from the grid centre, in half voxels
+    long long centre2;  // squared distance from the bounding box centre, in half voxels
+    std::size_t orbit;  // smallest voxel index among the images of this voxel
     std::size_t index;
     int i, j, k;
   };
@@ -181,14 +275,23 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
                 peak = false;
                 break;
               }
-        const long long ci = 2 * i + 1 - g.nx, cj = 2 * j + 1 - g.ny, ck = 2 * k + 1 - g.nz;
+        long long off[3];
+        sym.offset(i, j, k, off);
+        std::size_t orbit = idx;
+        for (std::size_t n = 1; n < sym.order(); ++n) {
+          int q[3];
+          sym.image(n, i, j, k, q);
+          orbit = std::min(orbit, g.index(q[0], q[1], q[2]));
+        }
         // A voxel of the image has at least one voxel between it and an empty centre: EDT >= h.
-        cands.push_back({std::max(d - 0.5 * h, 0.5 * h), peak, ci * ci + cj * cj + ck * ck, idx, i, j, k});
+        cands.push_back({std::max(d - 0.5 * h, 0.5 * h), peak, off[0] * off[0] + off[1] * off[1] + off[2] * off[2],
+                         orbit, idx, i, j, k});
       }
   std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
     if (a.r != b.r) return a.r > b.r;
     if (a.peak != b.peak) return a.peak;
     if (a.centre2 != b.centre2) return a.centre2 < b.centre2;
+    if (a.orbit != b.orbit) return a.orbit < b.orbit;
     return a.index < b.index;
   });
 
@@ -212,45 +315,58 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
     }
   };
 
-  SpherePacking out;
-  Stopper stop(g, o);
-  for (const Candidate& c : cands) {
-    const double rho = s * c.r / h;  // spacing, voxels
-    bool reject = false;
+  // Is voxel (i, j, k) closer than rho voxels to an accepted centre?
+  auto conflicts = [&](int ci, int cj, int ck, double rho) {
     // Distinct voxel centres are at least one voxel apart: a spacing of at most one voxel
     // never rejects.
-    if (rho > 1.0 && !ai.empty()) {
-      const int want = std::max(1, static_cast<int>(std::ceil(rho)));
-      if (B == 0 || (B > 1 && 2 * rho < B)) rebuild(want);
-      const double rho2 = rho * rho;
-      const int r = static_cast<int>(std::ceil(rho));
-      const int bi0 = std::max(0, c.i - r) / B, bi1 = std::min(g.nx - 1, c.i + r) / B;
-      const int bj0 = std::max(0, c.j - r) / B, bj1 = std::min(g.ny - 1, c.j + r) / B;
-      const int bk0 = std::max(0, c.k - r) / B, bk1 = std::min(g.nz - 1, c.k + r) / B;
-      for (int bi = bi0; bi <= bi1 && !reject; ++bi)
-        for (int bj = bj0; bj <= bj1 && !reject; ++bj)
-          for (int bk = bk0; bk <= bk1 && !reject; ++bk)
-            for (int n = head[(static_cast<std::size_t>(bi) * nby + bj) * nbz + bk]; n >= 0; n = next[n]) {
-              const double di = ai[n] - c.i, dj = aj[n] - c.j, dk = ak[n] - c.k;
-              if (di * di + dj * dj + dk * dk < rho2) {
-                reject = true;
-                break;
-              }
-            }
+    if (!(rho > 1.0) || ai.empty()) return false;
+    const int want = std::max(1, static_cast<int>(std::ceil(rho)));
+    if (B == 0 || (B > 1 && 2 * rho < B)) rebuild(want);
+    const double rho2 = rho * rho;
+    const int r = static_cast<int>(std::ceil(rho));
+    const int bi0 = std::max(0, ci - r) / B, bi1 = std::min(g.nx - 1, ci + r) / B;
+    const int bj0 = std::max(0, cj - r) / B, bj1 = std::min(g.ny - 1, cj + r) / B;
+    const int bk0 = std::max(0, ck - r) / B, bk1 = std::min(g.nz - 1, ck + r) / B;
+    for (int bi = bi0; bi <= bi1; ++bi)
+      for (int bj = bj0; bj <= bj1; ++bj)
+        for (int bk = bk0; bk <= bk1; ++bk)
+          for (int n = head[(static_cast<std::size_t>(bi) * nby + bj) * nbz + bk]; n >= 0; n = next[n]) {
+            const double di = ai[n] - ci, dj = aj[n] - cj, dk = ak[n] - ck;
+            if (di * di + dj * dj + dk * dk < rho2) return true;
+          }
+    return false;
+  };
+
+  SpherePacking out;
+  Stopper stop(g, o);
+  for (std::size_t first = 0; first < cands.size();) {
+    std::size_t end = first + 1;
+    while (end < cands.size() && cands[end].orbit == cands[first].orbit) ++end;
+    const Candidate& c0 = cands[first];
+    const bool reject = conflicts(c0.i, c0.j, c0.k, s * c0.r / h);
+    if (!reject) {
+      bool stopped = false;
+      for (std::size_t m = first; m < end && !stopped; ++m) {
+        const Candidate& c = cands[m];
+        ai.push_back(c.i);
+        aj.push_back(c.j);
+        ak.push_back(c.k);
+        next.push_back(-1);
+        if (B > 0) {
+          const std::size_t b = block(c.i, c.j, c.k);
+          next.back() = head[b];
+          head[b] = static_cast<int>(ai.size() - 1);
+        }
+        out.centers.push_back(g.center(c.i, c.j, c.k));
+        out.radii.push_back(c.r);
+        // max_spheres is a hard cap, so it may cut an orbit; the volume target is checked
+        // once the whole orbit is in.
+        if (o.max_spheres > 0 && out.radii.size() >= static_cast<std::size_t>(o.max_spheres)) stopped = true;
+        else if (stop.accept(out.centers.back(), c.r, out.radii.size()) && m + 1 == end) stopped = true;
+      }
+      if (stopped) break;
     }
-    if (reject) continue;
-    ai.push_back(c.i);
-    aj.push_back(c.j);
-    ak.push_back(c.k);
-    next.push_back(-1);
-    if (B > 0) {
-      const std::size_t b = block(c.i, c.j, c.k);
-      next.back() = head[b];
-      head[b] = static_cast<int>(ai.size() - 1);
-    }
-    out.centers.push_back(g.center(c.i, c.j, c.k));
-    out.radii.push_back(c.r);
-    if (stop.accept(out.centers.back(), c.r, out.radii.size())) break;
+    first = end;
   }
   return out;
 }

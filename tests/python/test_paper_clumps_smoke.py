@@ -38,16 +38,13 @@ def _max_abs_y(template, duration=0.6):
     return y
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the medial placement is not mirror-symmetric (112 of 1976 "
-                   "spheres of P2(16, 30) lack a mirror partner); strict, so a symmetric placement turns this red "
-                   "until the marker is removed")
 def test_two_clumps_keep_y_zero():
-    """Two P2(16, 30) clumps with the union's mass at h = 3 (exactly isotropic inertia, centre
-    of mass exactly at the grid centre), run through the floor bounce: y stays 0 only if the
-    clumps themselves are mirror-symmetric in y. Measured: they are not (the medial placement's
-    tie-breaking leaves 112 of 1976 spheres without a mirror partner under y -> -y), and max |y|
-    is 2.9e-4 m at 0.4 s and 1.0e-3 m at 0.6 s (3.4e-5 and 3.4e-4 m with the buried-contact
-    filter on). This check fails for that reason; see docs/paper-results.md."""
+    """Two P2(16, 30) clumps with the union's mass at h = 3, run through the floor bounce: y
+    stays 0 only if the clumps themselves are mirror-symmetric in y. The medial placement
+    processes the candidates in orbits of the image's symmetry group (docs/templates.md,
+    "Symmetry"), so every sphere has its mirror image and the centred octree gives symmetric
+    mass properties at every h. (Before that, 112 of the 1976 spheres had no mirror partner and
+    max |y| reached 1.0e-3 m at 0.6 s.)"""
     assert _max_abs_y(pc.p2(3)) < 1e-12
 
 

@@ -32,7 +32,9 @@ struct SpherePacking {
 };
 
 // Deterministic: the same grid and options give the same spheres in the same order. Every
-// sphere lies inside the solid to within one voxel.
+// sphere lies inside the solid to within one voxel. Medial: when the occupied voxels are
+// invariant under mirrors or axis exchanges about the centre of their bounding box, so is the
+// sphere set (candidates are taken in orbits of that symmetry group; docs/templates.md).
 SpherePacking place_spheres(const VoxelGrid& grid, const PlacementOptions& options);
 
 std::string algorithm_name(PlacementOptions::Algorithm a);  // "medial" / "surface"

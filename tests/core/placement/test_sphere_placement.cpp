@@ -226,16 +226,35 @@ TEST(Placement, CountsFallAsSparsityGrows) {
 }
 
 // The definition of the sparsity for the medial algorithm: any two centres are at least
-// (sparsity / 100) times the smaller of their radii apart. (The surface algorithm's sparsity is
-// a skip distance, which has no pairwise rule to check.)
+// (sparsity / 100) times the smaller of their radii apart. This ellipsoid's image is symmetric
+// under the three mirrors, and two mirror images of one candidate are accepted together
+// (docs/templates.md, "Symmetry"): such pairs are only required to be distinct voxel centres
+// (test_symmetry.cpp checks the rule on an image without symmetry too). (The surface
+// algorithm's sparsity is a skip distance, which has no pairwise rule to check.)
 TEST(Placement, MedialSpacingRule) {
   const VoxelGrid g = Shape::ellipsoid(Vec3(0.03, 0.025, 0.02)).voxelize(16);
+  const Vec3 centre = g.origin + 0.5 * g.voxel_size * Vec3(g.nx, g.ny, g.nz);
+  auto mirror_images = [&](std::size_t i, std::size_t j, const SpherePacking& p) {
+    if (p.radii[i] != p.radii[j]) return false;
+    for (int flips = 1; flips < 8; ++flips) {
+      Vec3 q = p.centers[i];
+      for (int a = 0; a < 3; ++a)
+        if ((flips >> a) & 1) q[a] = 2.0 * centre[a] - q[a];
+      if ((q - p.centers[j]).norm() < 1e-12) return true;
+    }
+    return false;
+  };
   for (double sp : {30.0, 85.0, 100.0}) {
     const SpherePacking p = place_spheres(g, opts(Alg::medial, sp));
     double worst = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.radii.size(); ++i)
-      for (std::size_t j = i + 1; j < p.radii.size(); ++j)
-        worst = std::min(worst, (p.centers[i] - p.centers[j]).norm() / std::min(p.radii[i], p.radii[j]));
+      for (std::size_t j = i + 1; j < p.radii.size(); ++j) {
+        const double d = (p.centers[i] - p.centers[j]).norm();
+        if (mirror_images(i, j, p))
+          EXPECT_GE(d, g.voxel_size * (1.0 - 1e-12));
+        else
+          worst = std::min(worst, d / std::min(p.radii[i], p.radii[j]));
+      }
     EXPECT_GE(worst, sp / 100.0 * (1.0 - 1e-12)) << "sparsity " << sp;
     // Radii descend along the list (largest first), and every radius is at least half a voxel.
     for (std::size_t i = 1; i < p.radii.size(); ++i) ASSERT_LE(p.radii[i], p.radii[i - 1]);
