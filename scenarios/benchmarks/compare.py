@@ -5,8 +5,9 @@ Runs clumpdem (scenarios/benchmarks/<case>.py) and, where installed, LIGGGHTS (`
 LAMMPS (``lmp``) and YADE (``yade``) on the case defined by ../shared/benchmarks/<case>/ (the
 peers' own input scripts), each as a child process, repetitions interleaved (rep 1 of every
 code, then rep 2, ...), and prints per code the median and range of sphere-steps per second,
-peak resident bytes per sphere, contacts per sphere and kinetic energy at the end, and the
-ratio clumpdem / peer of the medians.
+peak resident bytes per sphere, contacts per sphere and kinetic energy at the end, the ratio
+clumpdem / peer of the medians, and ("paired") the median over reps of clumpdem's rep i / the
+peer's rep i, which drifting machine load disturbs less.
 
 Usage (from the repository root)::
 
@@ -29,7 +30,12 @@ excluded: LIGGGHTS and LAMMPS "Loop time of X on P procs for S steps with N atom
 such line: LIGGGHTS's clump input inserts in an untimed 1-step run first), YADE's RESULT line,
 clumpdem's ``sphere_steps_per_s=``. Peak RSS is the child's ``ru_maxrss`` from ``os.wait4``
 (with mpirun: the largest single process, not the sum over ranks). Peers run in a temporary
-directory holding a copy of their input (they write log files there).
+directory holding a copy of their input (they write log files there). Contacts per sphere
+count sphere pairs of different bodies (walls excluded); the peers' is ``compute contact/atom``
+averaged. KE at the end: clumpdem's ``world.kinetic_energy()`` (translational + rotational),
+LIGGGHTS/LAMMPS ``ke`` of the atoms (translational; for clumps the members' velocities include
+the clump spin), LIGGGHTS's clumps ``ke/multisphere``; a check of similar end states only.
+Rebuilds: clumpdem's neighbor_rebuilds, the peers' "Neighbor list builds".
 
 LIGGGHTS's settle_clumps starts from random positions (no lattice insertion for multisphere
 templates) with union-volume masses, so its end state differs from the others' (see
@@ -115,6 +121,9 @@ def parse_lammps_like(text: str) -> dict:
                 row = [float(t) for t in tok]
             except ValueError:
                 pass
+    builds = re.findall(r"Neighbor list builds = (\d+)", "\n".join(lines[last:]))
+    if builds:
+        out["neighbor_rebuilds"] = float(builds[0])
     if header and row:
         cols = dict(zip(header, row))
         for name in ("KinEng", "c_kea", "kems", "c_kems"):
@@ -160,7 +169,7 @@ def summarize(runs: list[dict]) -> dict:
          "median": statistics.median(rates), "min": min(rates), "max": max(rates),
          "peak_rss_per_sphere": statistics.median(r["peak_rss_bytes"] / r["n_spheres"] for r in ok),
          "loop_s_median": statistics.median(r["loop_s"] for r in ok)}
-    for key in ("contacts_per_sphere", "ke"):
+    for key in ("contacts_per_sphere", "ke", "neighbor_rebuilds"):
         vals = [r[key] for r in ok if key in r]
         if vals:
             s[key] = statistics.median(vals)
@@ -250,20 +259,27 @@ def main() -> int:
     for c in codes[1:]:
         if base and summary[c].get("median"):
             summary[c]["clumpdem_ratio"] = base / summary[c]["median"]
+        paired = [a["sphere_steps_per_s"] / b["sphere_steps_per_s"] for a, b in zip(runs["clumpdem"], runs[c])
+                  if "sphere_steps_per_s" in a and "sphere_steps_per_s" in b]
+        if paired:  # rep i of clumpdem over rep i of the peer: less sensitive to load drifting between reps
+            summary[c]["paired_ratio_median"] = statistics.median(paired)
+            summary[c]["paired_ratios"] = paired
     n = next((s["n_spheres"] for s in summary.values() if s.get("n_spheres")), None)
     print(f"\n{args.case}, {n} spheres, {args.steps} steps, median of {args.reps} (range); "
           f"clumpdem threads={args.threads}, peer ranks={args.peer_ranks}")
     print(f"{'code':9s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
-          f"{'contacts/sph':>12s} {'ke J':>10s} {'clumpdem/code':>13s}")
+          f"{'contacts/sph':>12s} {'ke J':>10s} {'rebuilds':>8s} {'clumpdem/code':>13s}")
     for c in codes:
         s = summary[c]
         if not s.get("ok_runs"):
             print(f"{c:9s} {'failed':>14s}")
             continue
         ratio = "-" if c == "clumpdem" else fmt(s.get("clumpdem_ratio"), ".2f")
+        paired = "-" if c == "clumpdem" else fmt(s.get("paired_ratio_median"), ".2f")
         span = f"({s['min']:.3g} - {s['max']:.3g})"
         print(f"{c:9s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
-              f"{fmt(s.get('contacts_per_sphere'), '.3f'):>12s} {fmt(s.get('ke'), '.4g'):>10s} {ratio:>13s}")
+              f"{fmt(s.get('contacts_per_sphere'), '.3f'):>12s} {fmt(s.get('ke'), '.4g'):>10s} "
+              f"{fmt(s.get('neighbor_rebuilds'), '.0f'):>8s} {ratio:>13s} {paired:>6s}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"case": args.case, "nz": args.nz, "steps": args.steps, "reps": args.reps,
