@@ -104,13 +104,19 @@ def placement(template: cd.Template, start, turn: np.ndarray | None = None):
 def build_world(template_a: cd.Template, template_b: cd.Template, *,
                 tangential_damping_ratio: float | None = None, friction: float = 0.5,
                 restitution: float = 0.9, dt: float = 1e-5, turn_a=None, turn_b=None,
-                broadphase: str = "bullet") -> cd.World:
+                broadphase: str = "bullet", body_pair_damping: bool | None = None,
+                filter_buried_contacts: bool | None = None) -> cd.World:
     """The paper's scene with body 0 = template_a at x = -1 and body 1 = template_b at x = +1.
 
     tangential_damping_ratio: zeta_t of the soft-soft and soft-steel interactions (None: the
     engine's default, equal to the normal ratio from e). turn_a / turn_b: 3x3 rotations of the
-    bodies' input frames."""
+    bodies' input frames. body_pair_damping / filter_buried_contacts: the World flags (None:
+    the engine's defaults, per-sphere damping and the filter on)."""
     world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
+    if body_pair_damping is not None:
+        world.body_pair_damping = body_pair_damping
+    if filter_buried_contacts is not None:
+        world.filter_buried_contacts = filter_buried_contacts
     kw = dict(restitution=restitution, friction=friction)
     if tangential_damping_ratio is not None:
         kw["tangential_damping_ratio"] = tangential_damping_ratio
@@ -190,13 +196,27 @@ def add_common_args(ap) -> None:
     ap.add_argument("--dt", type=float, default=1e-5, help="time step, s")
     ap.add_argument("--friction", type=float, default=0.5)
     ap.add_argument("--every", type=float, default=1e-3, help="recording interval, s")
+    ap.add_argument("--body-pair-damping", action="store_true",
+                    help="World.body_pair_damping = True (default: per-sphere damping)")
+    ap.add_argument("--no-buried-filter", action="store_true",
+                    help="World.filter_buried_contacts = False (default: on)")
+
+
+def world_kw(args) -> dict:
+    """build_world keywords from the common arguments."""
+    kw = dict(friction=args.friction, dt=args.dt)
+    if args.body_pair_damping:
+        kw["body_pair_damping"] = True
+    if args.no_buried_filter:
+        kw["filter_buried_contacts"] = False
+    return kw
 
 
 def sphere_reference(args):
     """Runs the two-sphere reference case of a script's arguments (--friction, --dt,
     --duration, --every, --out): returns the world keywords, the reference HDF5 path (without
     extension) and the plot list started with it."""
-    kw = dict(friction=args.friction, dt=args.dt)
+    kw = world_kw(args)
     ref = args.out + "_sphere"
     wall = run_case(build_world(sphere(), sphere(), **kw), ref, args.duration, args.every)
     print(f"two spheres: {args.duration:g} s simulated in {wall:.2f} s wall time")

@@ -33,11 +33,12 @@ def main() -> None:
     ap.add_argument("--out", default="results/paper_sweep", help="output path prefix")
     args = ap.parse_args()
 
-    kw = dict(friction=args.friction, dt=args.dt)
+    kw = pc.world_kw(args)
     ref = args.out + "_sphere"
     wall = pc.run_case(pc.build_world(pc.sphere(), pc.sphere(), **kw), ref, args.duration, args.every)
     rows = [f"Two-clump sweep: {args.duration:g} s simulated, dt = {args.dt:g} s, mu = {args.friction:g}, "
-            f"mass of the union at h = {args.h}; two spheres: {wall:.2f} s wall time", "",
+            f"mass of the union at h = {args.h}, body-pair damping {'on' if args.body_pair_damping else 'off'}, "
+            f"buried-contact filter {'off' if args.no_buried_filter else 'on'}; two spheres: {wall:.2f} s wall time", "",
             "| dim | sparsity | spheres | generation (s) | simulation (s) | volume error | "
             "max dx (m) | max dy (m) | max dz (m) |",
             "|---|---|---|---|---|---|---|---|---|"]
