@@ -6,6 +6,7 @@ add_library(clumpdem_core
   src/mass_properties.cpp
   src/template.cpp
   src/broadphase.cpp
+  src/grid_broadphase.cpp
   src/world.cpp
   src/sphere_tree.cpp
   src/voxel_grid.cpp

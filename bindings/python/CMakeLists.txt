@@ -15,6 +15,11 @@ endif()
 
 pybind11_add_module(_core src/module.cpp)
 target_link_libraries(_core PRIVATE clumpdem::core clumpdem::bullet clumpdem::hdf5)
+# ODE's spaces as broadphases "ode" and "ode_sap" when the plugin is built.
+if(CLUMPDEM_WITH_ODE)
+  target_link_libraries(_core PRIVATE clumpdem::ode)
+  target_compile_definitions(_core PRIVATE CLUMPDEM_HAVE_ODE)
+endif()
 
 if(SKBUILD)
   # Wheel build (scikit-build-core): the module goes into the package.

@@ -9,7 +9,8 @@ add_executable(test_core
   test_determinism.cpp
   test_bad_input.cpp
   test_conservation.cpp
-  test_midphase.cpp)
+  test_midphase.cpp
+  test_grid_broadphase.cpp)
 target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)

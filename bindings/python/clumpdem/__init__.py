@@ -20,7 +20,9 @@ class World(_World):
     """The simulation world. See ``docs/python-api.md``.
 
     ``World(gravity=(0, 0, -9.81), broadphase="bullet")``; broadphase is one of
-    ``"bullet"`` (Bullet's btDbvtBroadphase), ``"bullet_sap"`` or ``"brute_force"``.
+    ``"bullet"`` (Bullet's btDbvtBroadphase), ``"bullet_sap"``, ``"grid"`` (the core's
+    uniform grid), ``"ode"`` (ODE's hash space), ``"ode_sap"`` or ``"brute_force"``; all give
+    the same pairs, so the same trajectory (``docs/python-api.md``, "Broadphase names").
     """
 
     def run(self, duration: float, dt: float | None = None, progress: bool | None = None) -> None:

@@ -6,12 +6,18 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <optional>
 
 #include "clumpdem/bullet_broadphase.hpp"
 #include "clumpdem/error.hpp"
+#include "clumpdem/grid_broadphase.hpp"
+#ifdef CLUMPDEM_HAVE_ODE
+#include "clumpdem/ode_broadphase.hpp"
+#endif
 #include "clumpdem/hdf5_writer.hpp"
 #include "clumpdem/template_builder.hpp"
 #include "clumpdem/template_file.hpp"
@@ -52,8 +58,62 @@ std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::a
 std::unique_ptr<BroadPhase> make_broadphase(const std::string& name) {
   if (name == "bullet" || name == "bullet_dbvt") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::dbvt);
   if (name == "bullet_sap") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
+  if (name == "grid") return std::make_unique<GridBroadPhase>();
+#ifdef CLUMPDEM_HAVE_ODE
+  if (name == "ode" || name == "ode_hash") return std::make_unique<OdeBroadPhase>(OdeBroadPhase::Kind::hash);
+  if (name == "ode_sap") return std::make_unique<OdeBroadPhase>(OdeBroadPhase::Kind::sweep_and_prune);
+#endif
   if (name == "brute_force") return std::make_unique<BruteForceBroadPhase>();
-  fail("unknown broadphase '", name, "' (choose 'bullet', 'bullet_sap' or 'brute_force')");
+  fail("unknown broadphase '", name, "' (choose 'bullet', 'bullet_sap', 'grid', ",
+#ifdef CLUMPDEM_HAVE_ODE
+       "'ode', 'ode_sap', ",
+#endif
+       "or 'brute_force')");
+}
+
+// The broadphase names this build knows (first: the World's default).
+std::vector<std::string> broadphase_names() {
+  return {"bullet", "bullet_sap", "grid",
+#ifdef CLUMPDEM_HAVE_ODE
+          "ode", "ode_sap",
+#endif
+          "brute_force"};
+}
+
+// Benchmark helper: one broadphase of that name, one untimed call (so kept state is warm),
+// then `repeats` timed calls alternating between a copy of the boxes each moved by up to 2%
+// of its size and the boxes themselves (as boxes move between neighbour rebuilds; a back end
+// that keeps state pays for the updates), GIL released. Returns (seconds per call, pairs of
+// the boxes as given).
+py::tuple time_broadphase(const std::string& name, const py::array_t<double, py::array::c_style | py::array::forcecast>& lower,
+                          const py::array_t<double, py::array::c_style | py::array::forcecast>& upper, int repeats) {
+  if (lower.ndim() != 2 || lower.shape(1) != 3 || upper.ndim() != 2 || upper.shape(1) != 3 ||
+      lower.shape(0) != upper.shape(0))
+    fail("lower and upper must be (n, 3) arrays of the same shape");
+  if (repeats < 1) fail("repeats must be at least 1 (got ", repeats, ")");
+  std::vector<Aabb> boxes(lower.shape(0)), moved(lower.shape(0));
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto unit = [&state] {  // deterministic, in [-1, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-52 - 1.0;
+  };
+  for (py::ssize_t i = 0; i < lower.shape(0); ++i) {
+    boxes[i] = Aabb{Vec3(lower.at(i, 0), lower.at(i, 1), lower.at(i, 2)), Vec3(upper.at(i, 0), upper.at(i, 1), upper.at(i, 2))};
+    const Vec3 d = 0.02 * (boxes[i].upper - boxes[i].lower).cwiseProduct(Vec3(unit(), unit(), unit()));
+    moved[i] = Aabb{boxes[i].lower + d, boxes[i].upper + d};
+  }
+  auto bp = make_broadphase(name);
+  std::vector<std::pair<int, int>> pairs;
+  double seconds = 0.0;
+  {
+    py::gil_scoped_release release;
+    bp->find_pairs(boxes, pairs);
+    const auto start = std::chrono::steady_clock::now();
+    for (int r = 0; r < repeats; ++r) bp->find_pairs(r % 2 == 0 ? moved : boxes, pairs);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / repeats;
+    bp->find_pairs(boxes, pairs);
+  }
+  return py::make_tuple(seconds, static_cast<py::ssize_t>(pairs.size()));
 }
 
 // Build options from the keyword arguments shared by every template generator.
@@ -117,6 +177,9 @@ py::dict report_dict(const Template& t) {
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "clumpdem: discrete element method for clumps of spheres (compiled core)";
+  m.def("broadphase_names", &broadphase_names, "Broadphase names World(broadphase=...) accepts in this build.");
+  m.def("time_broadphase", &time_broadphase, py::arg("name"), py::arg("lower"), py::arg("upper"), py::arg("repeats") = 10,
+        "Benchmark helper: seconds per find_pairs call of broadphase `name` on the (n, 3) box corners, and the pair count.");
 
   // --- Material ---------------------------------------------------------------------------
   py::class_<Material>(m, "Material", "An elastic material (SI units). Copies are the same material.")
@@ -271,12 +334,31 @@ PYBIND11_MODULE(_core, m) {
 
   // --- World ------------------------------------------------------------------------------
   py::class_<World>(m, "World", "The simulation: bodies, walls, interactions, integrator, recording.")
-      .def(py::init([](Vec3 gravity, const std::string& broadphase) {
+      .def(py::init([](Vec3 gravity, const std::string& broadphase, int threads) {
              auto w = std::make_unique<World>(gravity);
              w->set_broadphase(make_broadphase(broadphase));
+             if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
+             w->threads = threads;
              return w;
            }),
-           py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "bullet")
+           py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "bullet",
+           py::arg("threads") = 1)
+      .def_readwrite("threads", &World::threads, "threads used by step() (OpenMP); results do not depend on it")
+      .def_property_readonly_static("has_openmp", [](py::object) { return World::has_openmp(); })
+      .def_property_readonly("stage_times",
+          [](const World& w) {
+            const World::StageTimes& t = w.stage_times();
+            py::dict d;
+            d["bodies"] = t.bodies;
+            d["broadphase"] = t.broadphase;
+            d["neighbor_lists"] = t.neighbor_lists;
+            d["contacts"] = t.contacts;
+            d["output"] = t.output;
+            d["steps"] = t.steps;
+            return d;
+          },
+          "wall-clock seconds per stage of step() since the world was made or reset_stage_times()")
+      .def("reset_stage_times", &World::reset_stage_times)
       .def("set_interaction",
           [](World& w, const Material& a, const Material& b, std::optional<double> restitution,
              std::optional<double> damping_ratio, std::optional<double> tangential_damping_ratio, double friction,

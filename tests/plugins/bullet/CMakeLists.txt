@@ -1,5 +1,6 @@
 add_executable(test_bullet_broadphase test_bullet_broadphase.cpp)
 target_link_libraries(test_bullet_broadphase PRIVATE clumpdem::bullet GTest::gtest_main)
+target_include_directories(test_bullet_broadphase PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_options(test_bullet_broadphase PRIVATE -Wall -Wextra)
 # The prefix puts "bullet" in every test name, so `ctest -R bullet` selects them.
 gtest_discover_tests(test_bullet_broadphase TEST_PREFIX "bullet_broadphase." DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,9 @@
 // BulletBroadPhase (both kinds) against BruteForceBroadPhase: same pairs, exactly, on random
 // scenes, touching and identical boxes, moving and appended boxes, and large coordinates.
+// The scene generator and the checker are shared with the other back ends' tests
+// (../broadphase_scenes.hpp).
 #include "clumpdem/bullet_broadphase.hpp"
+#include "broadphase_scenes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,91 +29,10 @@ void PrintTo(const BulletBroadPhase::Kind& kind, std::ostream* os) {
 namespace {
 
 using Kind = BulletBroadPhase::Kind;
-using Pairs = std::vector<std::pair<int, int>>;
-
-// The reference: every pair tested, sorted.
-Pairs brute_pairs(const std::vector<Aabb>& boxes) {
-  BruteForceBroadPhase brute;
-  Pairs pairs;
-  brute.find_pairs(boxes, pairs);
-  std::sort(pairs.begin(), pairs.end());
-  return pairs;
-}
-
-// Lists up to a few pairs of `a` that are not in `b` (both sorted).
-std::string missing_from(const Pairs& a, const Pairs& b) {
-  Pairs diff;
-  std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
-  std::ostringstream os;
-  os << diff.size();
-  for (std::size_t k = 0; k < std::min<std::size_t>(diff.size(), 5); ++k)
-    os << " (" << diff[k].first << "," << diff[k].second << ")";
-  return os.str();
-}
-
-// Runs `bp` on `boxes`, checks it against the brute force and returns the pairs.
-Pairs check_against_brute(BulletBroadPhase& bp, const std::vector<Aabb>& boxes, const std::string& where) {
-  Pairs got = {{7, 3}, {1, 1}};  // stale content the call must clear
-  bp.find_pairs(boxes, got);
-  const Pairs want = brute_pairs(boxes);
-  EXPECT_TRUE(std::is_sorted(got.begin(), got.end())) << where << ": pairs not sorted";
-  for (const auto& p : got) {
-    EXPECT_LT(p.first, p.second) << where;
-    if (p.first >= p.second) break;
-  }
-  Pairs sorted = got;
-  std::sort(sorted.begin(), sorted.end());
-  EXPECT_TRUE(sorted == want) << where << ": " << bp.name() << " found " << got.size() << " pairs, brute force "
-                              << want.size() << "; missed " << missing_from(want, sorted) << "; extra "
-                              << missing_from(sorted, want);
-  return got;
-}
-
-// A box of centre c and half-sizes h, m.
-Aabb box_at(const Vec3& c, const Vec3& h) { return Aabb{c - h, c + h}; }
-
-// Random boxes in a cube of side `domain`, m, half-sizes log-uniform in [h_min, h_max], m,
-// plus exactly touching neighbours (faces, edges, corners) and identical copies of
-// earlier boxes, and neighbours one ulp short of touching.
-std::vector<Aabb> random_scene(std::mt19937_64& rng, int n, double domain, double h_min, double h_max) {
-  std::uniform_real_distribution<double> pos(0.0, domain);
-  std::uniform_real_distribution<double> log_h(std::log(h_min), std::log(h_max));
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<int> axis_of(0, 2);
-  std::vector<Aabb> boxes;
-  boxes.reserve(n);
-  for (int i = 0; i < n; ++i) {
-    const double kind = unit(rng);
-    if (i > 0 && kind < 0.06) {  // identical to an earlier box
-      boxes.push_back(boxes[std::uniform_int_distribution<int>(0, i - 1)(rng)]);
-    } else if (i > 0 && kind < 0.20) {  // touching an earlier box exactly, or one ulp short
-      const Aabb& a = boxes[std::uniform_int_distribution<int>(0, i - 1)(rng)];
-      Aabb b;
-      const Vec3 h(std::exp(log_h(rng)), std::exp(log_h(rng)), std::exp(log_h(rng)));
-      for (int d = 0; d < 3; ++d) {  // start overlapping a on every axis
-        b.lower[d] = a.lower[d] + unit(rng) * (a.upper[d] - a.lower[d]);
-        b.upper[d] = b.lower[d] + 2 * h[d];
-      }
-      const int touch_axes = 1 + (kind < 0.10 ? 2 : kind < 0.15 ? 1 : 0);  // face, edge or corner
-      const bool short_by_ulp = unit(rng) < 0.3;
-      for (int t = 0; t < touch_axes; ++t) {
-        const int d = (axis_of(rng) + t) % 3;
-        if (unit(rng) < 0.5) {  // b just above a
-          b.lower[d] = short_by_ulp ? std::nextafter(a.upper[d], HUGE_VAL) : a.upper[d];
-          b.upper[d] = b.lower[d] + 2 * h[d];
-        } else {  // b just below a
-          b.upper[d] = short_by_ulp ? std::nextafter(a.lower[d], -HUGE_VAL) : a.lower[d];
-          b.lower[d] = b.upper[d] - 2 * h[d];
-        }
-      }
-      boxes.push_back(b);
-    } else {
-      const Vec3 h(std::exp(log_h(rng)), std::exp(log_h(rng)), std::exp(log_h(rng)));
-      boxes.push_back(box_at(Vec3(pos(rng), pos(rng), pos(rng)), h));
-    }
-  }
-  return boxes;
-}
+using bp_test::box_at;
+using bp_test::check_against_brute;
+using bp_test::Pairs;
+using bp_test::random_scene;
 
 class BulletKinds : public ::testing::TestWithParam<Kind> {};
 
@@ -377,6 +299,22 @@ TEST_P(BulletKinds, NonFiniteBoxIsRejected) {
   bad.back() = Aabb{Vec3(0, 0, 0), Vec3(1, std::numeric_limits<double>::infinity(), 1)};
   EXPECT_THROW(bp.find_pairs(bad, pairs), std::invalid_argument);
   check_against_brute(bp, boxes, "after");  // state left usable
+}
+
+// Scenes of the shared battery the tests above do not cover.
+TEST_P(BulletKinds, DegenerateBoxesAmongOthersMatchBruteForce) {
+  const Kind kind = GetParam();
+  bp_test::degenerate_boxes_among_others([kind] { return std::make_unique<BulletBroadPhase>(kind); }, true);
+}
+
+TEST_P(BulletKinds, HugeBoxesAmongSmallMatchBruteForce) {
+  const Kind kind = GetParam();
+  bp_test::huge_boxes_among_small([kind] { return std::make_unique<BulletBroadPhase>(kind); }, true);
+}
+
+TEST_P(BulletKinds, DensePackingMatchesBruteForce) {
+  const Kind kind = GetParam();
+  bp_test::dense_packing([kind] { return std::make_unique<BulletBroadPhase>(kind); }, true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, BulletKinds, ::testing::Values(Kind::dbvt, Kind::sweep_and_prune),
