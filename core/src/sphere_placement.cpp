@@ -175,8 +175,24 @@ class GridSymmetry {
     }
   }
 
-  // Number of maps, identity included (1: no symmetry).
+  // Number of maps, identity included (1: no symmetry). Map 0 is the identity.
   std::size_t order() const { return maps_.size(); }
+
+  // The centre of the bounding box, m.
+  Vec3 centre() const {
+    Vec3 c;
+    for (int a = 0; a < 3; ++a) c[a] = g_.origin[a] + g_.voxel_size * (0.5 * (lo_[a] + hi_[a]) + 0.5);
+    return c;
+  }
+  // Map n applied to a vector and to a point (about centre()).
+  Vec3 vector(std::size_t n, const Vec3& d) const {
+    const Map& m = maps_[n];
+    return Vec3(m.sign[0] * d[m.from[0]], m.sign[1] * d[m.from[1]], m.sign[2] * d[m.from[2]]);
+  }
+  Vec3 point(std::size_t n, const Vec3& p) const {
+    const Vec3 c = centre();
+    return c + vector(n, p - c);
+  }
 
   // Twice the offset of voxel (i, j, k) from the centre of the bounding box.
   void offset(int i, int j, int k, long long o[3]) const {
@@ -391,6 +407,9 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
 //   (Ferellec & McDowell's minimum radius);
 // - points are visited in a fixed pseudo-random order (the paper picks them at random; the
 //   seed is fixed here, so the result is deterministic);
+// - symmetry: on an image with symmetries (GridSymmetry), the smoothed points and normals are
+//   computed for one face per orbit and mapped to its images; the done marks, the accepted
+//   spheres and the holes go by whole orbits, so the sphere set has the image's symmetries;
 // - holes: an occupied voxel centre farther than one voxel from every sphere gets its medial
 //   sphere (only thin walls and parts that no tangent sphere reached need this).
 
@@ -480,17 +499,22 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
 
   // Blurred occupancy at x (Gaussian of width sigma, m, truncated at 3 sigma): the ratio of the
   // occupied to the total kernel weight, and, if asked, the direction in which it falls fastest.
+  // The window holds the voxel centres within `reach` voxels of x along each axis, the same
+  // number on both sides, so that the blur of a symmetric image is symmetric.
   auto blur = [&](const Vec3& x, double sigma, Vec3* descent) {
-    const int reach = static_cast<int>(std::ceil(3.0 * sigma / h));
+    const double reach = std::ceil(3.0 * sigma / h);
     const Vec3 q = (x - g.origin) / h - Vec3::Constant(0.5);  // in voxel-centre units
-    const int i0 = static_cast<int>(std::floor(q[0])), j0 = static_cast<int>(std::floor(q[1])),
-              k0 = static_cast<int>(std::floor(q[2]));
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<int>(std::ceil(q[a] - reach));
+      hi[a] = static_cast<int>(std::floor(q[a] + reach));
+    }
     const double inv = h * h / (2.0 * sigma * sigma);
     double occ = 0.0, all = 0.0;
     Vec3 down = Vec3::Zero();
-    for (int i = i0 - reach + 1; i <= i0 + reach; ++i)
-      for (int j = j0 - reach + 1; j <= j0 + reach; ++j)
-        for (int k = k0 - reach + 1; k <= k0 + reach; ++k) {
+    for (int i = lo[0]; i <= hi[0]; ++i)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int k = lo[2]; k <= hi[2]; ++k) {
           const Vec3 d(q[0] - i, q[1] - j, q[2] - k);
           const double w = std::exp(-d.squaredNorm() * inv);
           all += w;
@@ -503,9 +527,50 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
     return occ / all;
   };
 
-  // Smoothed surface points and normals.
+  // Symmetry (as for medial): face f's images, image[f * ng + n] under map n, found by the key
+  // voxel index * 6 + direction (2 axis + 1 for the positive side).
+  const GridSymmetry sym(g);
+  const std::size_t ng = sym.order();
+  std::vector<std::size_t> image;
+  if (ng > 1) {
+    auto face_key = [&](const Vec3& p, const Vec3& nrm, int vox[3]) {
+      int axis = 0;
+      for (int a = 1; a < 3; ++a)
+        if (std::abs(nrm[a]) > std::abs(nrm[axis])) axis = a;
+      const Vec3 q = (p - 0.5 * h * nrm - g.origin) / h;
+      for (int a = 0; a < 3; ++a) vox[a] = static_cast<int>(std::floor(q[a]));
+      return g.index(vox[0], vox[1], vox[2]) * 6 + 2 * axis + (nrm[axis] > 0.0 ? 1 : 0);
+    };
+    std::vector<std::pair<std::size_t, std::size_t>> keys(nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      int vox[3];
+      keys[f] = {face_key(surf.points[f], surf.normals[f], vox), f};
+    }
+    std::sort(keys.begin(), keys.end());
+    image.assign(nf * ng, 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+      int vox[3];
+      face_key(surf.points[f], surf.normals[f], vox);
+      for (std::size_t n = 0; n < ng; ++n) {
+        int q[3];
+        sym.image(n, vox[0], vox[1], vox[2], q);
+        const Vec3 c = g.center(q[0], q[1], q[2]) + 0.5 * h * sym.vector(n, surf.normals[f]);
+        int w[3];
+        const std::size_t k = face_key(c, sym.vector(n, surf.normals[f]), w);
+        const auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(k, std::size_t{0}));
+        if (it == keys.end() || it->first != k) fail("boundary face without its mirror image on a symmetric grid");
+        image[f * ng + n] = it->second;
+      }
+    }
+  }
+
+  // Smoothed surface points and normals. On a symmetric image, computed for one face of each
+  // orbit and carried to the others by the symmetry (the blurs are symmetric only up to
+  // rounding).
   std::vector<Vec3> point(nf), normal(nf);
+  std::vector<std::uint8_t> have(ng > 1 ? nf : 0, 0);
   for (std::size_t f = 0; f < nf; ++f) {
+    if (ng > 1 && have[f]) continue;
     Vec3 down;
     blur(surf.points[f], sigma_n, &down);
     Vec3 n = surf.normals[f];
@@ -524,6 +589,16 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
     }
     point[f] = (x - surf.points[f]).norm() <= h ? x : surf.points[f];
     normal[f] = n;
+    if (ng > 1) {
+      have[f] = 1;
+      for (std::size_t m = 1; m < ng; ++m) {
+        const std::size_t e = image[f * ng + m];
+        if (have[e]) continue;
+        have[e] = 1;
+        point[e] = sym.point(m, point[f]);
+        normal[e] = sym.vector(m, normal[f]);
+      }
+    }
   }
   const PointBins points(g, point);
 
@@ -582,11 +657,72 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
   SpherePacking out;
   Stopper stop(g, o);
   std::vector<std::uint8_t> done(nf, 0);  // skipped (near an accepted sphere) or tried
+  // Marks face e done, with its images: the done set stays a union of orbits.
+  auto mark_done = [&](std::size_t e) {
+    done[e] = 1;
+    for (std::size_t m = 1; m < ng; ++m) done[image[e * ng + m]] = 1;
+  };
   for (std::size_t f : order) {
     if (done[f]) continue;
-    done[f] = 1;
+    mark_done(f);
     const double r_grown = grow(f);
-    const Vec3 c = point[f] - r_grown * normal[f];
+    Vec3 c = point[f] - r_grown * normal[f];
+    // On a symmetric image: the sphere's images, one per distinct image face (maps that fix the
+    // face fix the sphere), with map_of[k] the map that gives image k. Images closer than one
+    // voxel to each other (linked in chains) are one sphere at their mean: a face near a
+    // symmetry plane, or a large sphere grown to near the centre, would otherwise give
+    // near-copies of one sphere.
+    std::vector<std::size_t> map_of{0};
+    bool merged = false;
+    if (ng > 1) {
+      std::vector<std::size_t> faces{f};
+      std::vector<Vec3> imgs{c};
+      for (std::size_t m = 1; m < ng; ++m) {
+        const std::size_t e = image[f * ng + m];
+        if (std::find(faces.begin(), faces.end(), e) != faces.end()) continue;
+        faces.push_back(e);
+        imgs.push_back(sym.point(m, c));
+        map_of.push_back(m);
+      }
+      // Single-linkage groups by a flood fill from image 0 and then from each ungrouped image.
+      std::vector<int> group(imgs.size(), -1);
+      int n_groups = 0;
+      for (std::size_t k0 = 0; k0 < imgs.size(); ++k0) {
+        if (group[k0] >= 0) continue;
+        std::vector<std::size_t> stack{k0};
+        group[k0] = n_groups;
+        while (!stack.empty()) {
+          const std::size_t u = stack.back();
+          stack.pop_back();
+          for (std::size_t v = 0; v < imgs.size(); ++v)
+            if (group[v] < 0 && (imgs[v] - imgs[u]).norm() < h) {
+              group[v] = n_groups;
+              stack.push_back(v);
+            }
+        }
+        ++n_groups;
+      }
+      // The group of image 0 gives the merged centre; the others are its images.
+      Vec3 mean = Vec3::Zero();
+      int count = 0;
+      for (std::size_t k = 0; k < imgs.size(); ++k)
+        if (group[k] == 0) {
+          mean += imgs[k];
+          ++count;
+        }
+      if (count > 1) {
+        c = mean / count;
+        merged = true;
+      }
+      std::vector<std::size_t> keep;
+      for (int gi = 0; gi < n_groups; ++gi)
+        for (std::size_t k = 0; k < imgs.size(); ++k)
+          if (group[k] == gi) {
+            keep.push_back(map_of[k]);
+            break;
+          }
+      map_of.swap(keep);
+    }
     // The centre must lie in an occupied voxel (then its nearest empty voxel centre is one of
     // `empties`); the sphere must not hold an empty voxel centre.
     const Vec3 q = (c - g.origin) / h;
@@ -595,12 +731,26 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
       continue;
     const double r = std::min(r_grown, nearest_empty(c, r_grown + h));
     if (!(r >= r_min)) continue;
-    out.centers.push_back(c);
-    out.radii.push_back(r);
-    points.in_ball(c, r + delta, [&](std::size_t e) {
-      if ((point[e] - c).norm() < r + delta) done[e] = 1;
-    });
-    if (stop.accept(c, r, out.radii.size())) return out;
+    // A merged sphere that nearly repeats an accepted one (centres and radii both within one
+    // voxel; later faces of a round solid grow to the same central sphere) is dropped.
+    if (merged) {
+      bool repeat = false;
+      for (std::size_t j = 0; j < out.radii.size() && !repeat; ++j)
+        repeat = (out.centers[j] - c).norm() < h && std::abs(out.radii[j] - r) < h;
+      if (repeat) continue;
+    }
+    std::vector<Vec3> centres{c};
+    for (std::size_t k = 1; k < map_of.size(); ++k) centres.push_back(sym.point(map_of[k], c));
+    for (std::size_t k = 0; k < centres.size(); ++k) {
+      const Vec3& ck = centres[k];
+      out.centers.push_back(ck);
+      out.radii.push_back(r);
+      if (o.max_spheres > 0 && out.radii.size() >= static_cast<std::size_t>(o.max_spheres)) return out;
+      points.in_ball(ck, r + delta, [&](std::size_t e) {
+        if ((point[e] - ck).norm() < r + delta) mark_done(e);
+      });
+      if (stop.accept(ck, r, out.radii.size()) && k + 1 == centres.size()) return out;
+    }
   }
 
   // Holes: an occupied voxel centre farther than one voxel from every sphere (thin walls, where the
@@ -619,19 +769,47 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
                              static_cast<int>((v / g.nz) % g.ny), static_cast<int>(v % g.nz));
   }
   const PointBins voxel_bins(g, centres_of);
+  // On a symmetric image the near set is kept closed under the symmetry, and a hole gets its
+  // sphere together with its images.
+  std::vector<std::size_t> slot;  // voxel index -> position in cand
+  if (ng > 1) {
+    slot.assign(g.occupied.size(), 0);
+    for (std::size_t n = 0; n < cand.size(); ++n) slot[cand[n]] = n;
+  }
+  auto image_slots = [&](std::size_t n) {
+    std::vector<std::size_t> all{n};
+    const std::size_t v = cand[n];
+    const int i = static_cast<int>(v / (static_cast<std::size_t>(g.ny) * g.nz)),
+              j = static_cast<int>((v / g.nz) % g.ny), k = static_cast<int>(v % g.nz);
+    for (std::size_t m = 1; m < ng; ++m) {
+      int q[3];
+      sym.image(m, i, j, k, q);
+      const std::size_t s2 = slot[g.index(q[0], q[1], q[2])];
+      if (std::find(all.begin(), all.end(), s2) == all.end()) all.push_back(s2);
+    }
+    return all;
+  };
   auto mark_near = [&](const Vec3& c, double r) {
     voxel_bins.in_ball(c, r + h, [&](std::size_t n) {
-      if ((centres_of[n] - c).norm() <= r + h) near[n] = 1;
+      if (near[n] || !((centres_of[n] - c).norm() <= r + h)) return;
+      near[n] = 1;
+      if (ng > 1)
+        for (std::size_t s2 : image_slots(n)) near[s2] = 1;
     });
   };
   for (std::size_t s = 0; s < out.radii.size(); ++s) mark_near(out.centers[s], out.radii[s]);
   for (std::size_t n = 0; n < cand.size(); ++n) {
     if (near[n]) continue;
     const double r = std::max(edt[cand[n]] - 0.5 * h, 0.5 * h);
-    out.centers.push_back(centres_of[n]);
-    out.radii.push_back(r);
-    mark_near(centres_of[n], r);
-    if (stop.accept(centres_of[n], r, out.radii.size())) break;
+    const std::vector<std::size_t> members = ng > 1 ? image_slots(n) : std::vector<std::size_t>{n};
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const Vec3& c = centres_of[members[k]];
+      out.centers.push_back(c);
+      out.radii.push_back(r);
+      if (o.max_spheres > 0 && out.radii.size() >= static_cast<std::size_t>(o.max_spheres)) return out;
+      mark_near(c, r);
+      if (stop.accept(c, r, out.radii.size()) && k + 1 == members.size()) return out;
+    }
   }
   return out;
 }

@@ -55,11 +55,11 @@ def test_flat_dimer():
 
 
 def test_sphere_approximating_clump():
-    # P(12, 30) (884 spheres) on the floor, buried contacts filtered (the default): measured
+    # P(12, 30) (888 spheres) on the floor, buried contacts filtered (the default): measured
     # per-sphere e = 3.2e-5 (requested 0.5: the clump stops dead) and 0.623 (0.9); with body-pair
     # damping 0.5001 and 0.9000. (Without the filter body-pair gave 0.492 / 0.897: buried member
-    # contacts add stiffness that is not the clump surface's. P2(16, 30), filter on: 0.055 / 0.563
-    # per sphere, 0.442 / 0.880 body-pair.)
+    # contacts add stiffness that is not the clump surface's. P2(16, 30), 1984 spheres, filter on:
+    # no rebound within 2 s / 0.550 per sphere, 0.5001 / 0.9000 body-pair.)
     t = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
                                  mass_accuracy=7)
     for e, tol in ((0.5, 2e-3), (0.9, 2e-3)):

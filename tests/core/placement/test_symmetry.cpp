@@ -23,9 +23,9 @@ namespace {
 
 using Alg = PlacementOptions::Algorithm;
 
-PlacementOptions medial(double sparsity) {
+PlacementOptions medial(double sparsity, Alg a = Alg::medial) {
   PlacementOptions o;
-  o.algorithm = Alg::medial;
+  o.algorithm = a;
   o.sparsity = sparsity;
   return o;
 }
@@ -70,7 +70,8 @@ Vec3 map_point(const VoxelGrid& g, const GridMap& m, const Vec3& p) {
 // Number of spheres whose image under m is not a sphere of the set (same radius, centre
 // within tol).
 int spheres_without_image(const VoxelGrid& g, const SpherePacking& p, const GridMap& m, double tol) {
-  // Spheres binned by the voxel that holds their centre (every centre is a voxel centre).
+  // Spheres binned by the voxel that holds their centre; the image is looked for in that
+  // voxel and its 26 neighbours (surface centres may sit on a voxel boundary).
   std::map<std::array<long long, 3>, std::vector<std::size_t>> bins;
   auto key = [&](const Vec3& c) {
     const Vec3 q = (c - g.origin) / g.voxel_size;
@@ -82,10 +83,15 @@ int spheres_without_image(const VoxelGrid& g, const SpherePacking& p, const Grid
   for (std::size_t s = 0; s < p.radii.size(); ++s) {
     const Vec3 q = map_point(g, m, p.centers[s]);
     bool found = false;
-    auto it = bins.find(key(q));
-    if (it != bins.end())
-      for (std::size_t t : it->second)
-        if ((p.centers[t] - q).norm() <= tol && p.radii[t] == p.radii[s]) found = true;
+    const std::array<long long, 3> k = key(q);
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int c = -1; c <= 1; ++c) {
+          auto it = bins.find({{k[0] + a, k[1] + b, k[2] + c}});
+          if (it != bins.end())
+            for (std::size_t t : it->second)
+              if ((p.centers[t] - q).norm() <= tol && p.radii[t] == p.radii[s]) found = true;
+        }
     if (!found) ++missing;
   }
   return missing;
@@ -112,7 +118,8 @@ std::vector<GridMap> axis_exchanges() {
 }  // namespace
 
 // Shapes symmetric under the three mirrors (and, for the sphere, the axis exchanges) give
-// sphere sets with every sphere's image in the set, to 1e-12 m, at several dims and sparsities.
+// sphere sets with every sphere's image in the set, to 1e-12 m, at several dims and sparsities,
+// with both algorithms.
 TEST(PlacementSymmetry, SymmetricShapesGiveSymmetricSphereSets) {
   const std::vector<Shape> shapes = {Shape::sphere(0.03), Shape::box(Vec3(0.06, 0.04, 0.02)),
                                      Shape::ellipsoid(Vec3(0.03, 0.02, 0.01)), Shape::cylinder(0.02, 0.05)};
@@ -130,18 +137,19 @@ TEST(PlacementSymmetry, SymmetricShapesGiveSymmetricSphereSets) {
       if (shape.kind == Shape::Kind::sphere) {
         ASSERT_EQ(maps.size(), 6u) << shape.describe() << " dim " << dim;
       }
-      for (double sp : {10.0, 30.0, 50.0, 85.0, 100.0}) {
-        const SpherePacking p = place_spheres(g, medial(sp));
-        ASSERT_FALSE(p.radii.empty());
-        for (const GridMap& m : maps) {
-          EXPECT_EQ(spheres_without_image(g, p, m, 1e-12), 0)
-              << shape.describe() << " dim " << dim << " R " << sp << " map " << m.describe() << ", "
-              << p.radii.size() << " spheres";
-          ++checked;
+      for (Alg a : {Alg::medial, Alg::surface})
+        for (double sp : {10.0, 30.0, 50.0, 85.0, 100.0}) {
+          const SpherePacking p = place_spheres(g, medial(sp, a));
+          ASSERT_FALSE(p.radii.empty());
+          for (const GridMap& m : maps) {
+            EXPECT_EQ(spheres_without_image(g, p, m, 1e-12), 0)
+                << shape.describe() << " dim " << dim << " R " << sp << (a == Alg::medial ? " medial" : " surface")
+                << " map " << m.describe() << ", " << p.radii.size() << " spheres";
+            ++checked;
+          }
         }
-      }
     }
-  EXPECT_GT(checked, 200);
+  EXPECT_GT(checked, 400);
 }
 
 // The paper's P(16, 30) and P(16, 85): symmetric under all 48 signed axis permutations

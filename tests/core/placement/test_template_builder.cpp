@@ -250,9 +250,13 @@ TEST(TemplateBuilder, SurfaceFiguresOfOneSphere) {
   const double smooth = std::sqrt(s_ang / n);
   const QualityReport& rep = t->report();
   const double h = solid.grid.voxel_size;
+  // The symmetric placement puts this sphere at the centre (to round-off), where the closed
+  // forms are degenerate: the deviation is the constant R - r and the normals agree exactly
+  // (smoothness 7e-9). What is left is the report's sampling floor: the largest distance is
+  // 0.019 h above R - r (gaps between the sampling discs) and the smoothness 1.3e-3 rad.
   EXPECT_NEAR(rep.surface_deviation_rms, rms, 0.03 * rms + 0.002 * h);
-  EXPECT_NEAR(rep.surface_deviation_max, worst, 0.02 * worst + 0.002 * h);
-  EXPECT_NEAR(rep.smoothness, smooth, 0.05 * smooth + 1e-3);
+  EXPECT_NEAR(rep.surface_deviation_max, worst, 0.02 * worst + 0.025 * h);
+  EXPECT_NEAR(rep.smoothness, smooth, 0.05 * smooth + 2e-3);
   note("one-sphere clump: surface rms / h (report)", rep.surface_deviation_rms / h);
   note("one-sphere clump: surface rms / h (closed form)", rms / h);
   note("one-sphere clump: smoothness (report)", rep.smoothness);
