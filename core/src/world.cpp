@@ -1,9 +1,14 @@
 #include "clumpdem/world.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+
+#ifdef CLUMPDEM_OPENMP
+#include <omp.h>
+#endif
 
 #include "clumpdem/contact_law.hpp"
 #include "clumpdem/error.hpp"
@@ -29,7 +34,37 @@ Vec3 angular_velocity_of(const Quat& q, const Vec3& l, const Vec3& inertia) {
 Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_body, double h) {
   const Quat dq = 0.5 * quat_mul(q_rate_at, Quat(0.0, w_body[0], w_body[1], w_body[2]));
   const Quat out = q + dq * h;
-  return out / out.norm();
+  return out * (1.0 / out.norm());
+}
+
+// The same sub-step for an isotropic body, whose world angular velocity is L / I:
+// q + 1/2 (0, w) q h, normalised (q (0, w~) = (0, R w~) q, so it equals advance_quat).
+Quat advance_quat_world(const Quat& q, const Quat& q_rate_at, const Vec3& w, double h) {
+  const Quat dq = 0.5 * quat_mul(Quat(0.0, w[0], w[1], w[2]), q_rate_at);
+  const Quat out = q + dq * h;
+  return out * (1.0 / out.norm());
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Sorts keys by their first index (counting sort into buckets), then each bucket by the
+// second index; linear in the number of keys for short buckets.
+void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<std::uint64_t>& scratch,
+               std::vector<int>& count) {
+  count.assign(static_cast<std::size_t>(n_first) + 1, 0);
+  for (std::uint64_t k : keys) ++count[key_first(k) + 1];
+  for (int i = 0; i < n_first; ++i) count[i + 1] += count[i];
+  scratch.resize(keys.size());
+  for (std::uint64_t k : keys) scratch[count[key_first(k)]++] = k;
+  // count[i] is now the end of bucket i; bucket i starts at count[i - 1].
+  int begin = 0;
+  for (int i = 0; i < n_first; ++i) {
+    const int end = count[i];
+    if (end - begin > 1) std::sort(scratch.begin() + begin, scratch.begin() + end);
+    begin = end;
+  }
+  keys.swap(scratch);
 }
 }  // namespace
 
@@ -159,6 +194,7 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   orientation_.push_back(q);
   velocity_.push_back(velocity);
   angular_momentum_.push_back(r * tmpl->principal_inertia().cwiseProduct(r.transpose() * angular_velocity));
+  body_angular_velocity();  // brings the derived w of the existing bodies up to date
   angular_velocity_.push_back(angular_velocity);
   force_.push_back(Vec3::Zero());
   torque_.push_back(Vec3::Zero());
@@ -167,10 +203,23 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   body_first_sphere_.push_back(n_spheres());
   rebuild_position_.push_back(position);
   rebuild_orientation_.push_back(q);
+  contact_velocity_.push_back(velocity);
+  contact_angular_velocity_.push_back(angular_velocity);
+  const Vec3& inertia = tmpl->principal_inertia();
+  double center_radius = 0.0;
+  for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+  body_inv_mass_.push_back(1.0 / tmpl->mass());
+  body_inertia_.push_back(inertia);
+  body_inv_inertia_.push_back(1.0 / inertia[0]);
+  body_isotropic_.push_back(inertia[0] == inertia[1] && inertia[1] == inertia[2]);
+  body_plain_sphere_.push_back(tmpl->n_spheres() == 1 && center_radius == 0.0);
+  body_center_radius_.push_back(center_radius);
   for (std::size_t k = 0; k < centers.size(); ++k) {
     sphere_position_.push_back(centers[k]);
     sphere_radius_.push_back(tmpl->sphere_radii()[k]);
     sphere_body_.push_back(body);
+    sphere_material_.push_back(template_material_[ti]);
+    min_sphere_radius_ = std::min(min_sphere_radius_, tmpl->sphere_radii()[k]);
   }
   scene_checked_ = false;
   neighbors_valid_ = false;
@@ -183,6 +232,7 @@ void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
   if (!force.allFinite() || !torque.allFinite()) fail("external force and torque must be finite");
   external_force_[body] = force;
   external_torque_[body] = torque;
+  external_loads_ = external_loads_ || !force.isZero(0.0) || !torque.isZero(0.0);
   forces_valid_ = false;
 }
 
@@ -268,19 +318,28 @@ void World::set_dt(double dt) {
 
 double World::effective_skin() const {
   if (skin > 0.0) return skin;
-  double r = kInf;
-  for (double x : sphere_radius_) r = std::min(r, x);
-  return std::isfinite(r) ? 0.2 * r : 0.0;
+  return std::isfinite(min_sphere_radius_) ? 0.2 * min_sphere_radius_ : 0.0;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Running
 // ---------------------------------------------------------------------------------------------
 
+bool World::has_openmp() {
+#ifdef CLUMPDEM_OPENMP
+  return true;
+#else
+  return false;
+#endif
+}
+
 void World::prepare() {
   if (n_bodies() == 0) fail("the world has no bodies");
   if (!scene_checked_) check_scene();
   if (!(skin >= 0.0) || !std::isfinite(skin)) fail("skin must be >= 0 and finite (got ", skin, " m)");
+  if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
+  if (threads > 1 && !has_openmp())
+    fail("threads = ", threads, " needs OpenMP, and this build of clumpdem has none; use threads = 1");
   // The time step: refused beyond the stability bound unless the check is off.
   const double h = dt();
   const double bound = stability_bound();
@@ -294,56 +353,166 @@ void World::prepare() {
   // Forces at the current state, for the first half kick.
   if (!forces_valid_) {
     contact_velocity_ = velocity_;
-    contact_angular_velocity_ = angular_velocity_;
-    update_spheres();
+    contact_angular_velocity_ = body_angular_velocity();
+    for (int b = 0; b < n_bodies(); ++b) update_spheres(b);
     if (needs_rebuild()) rebuild_neighbors();
-    compute_forces();
+    evaluate_contacts();
+    for (int b = 0; b < n_bodies(); ++b) accumulate(b);
     forces_valid_ = true;
   }
   write_due_frames();
 }
 
+// OpenMP loops over bodies or pairs: static partition, `threads` threads, and serial below
+// kParallelMin items, where a parallel region costs more than it saves. The partition never
+// changes a result (every item is computed by the same code), so this is for speed only.
+constexpr long kParallelMin = 1024;
+#ifdef CLUMPDEM_OPENMP
+#define CLUMPDEM_PRAGMA(x) _Pragma(#x)
+#define CLUMPDEM_PARALLEL_FOR(count) \
+  CLUMPDEM_PRAGMA(omp parallel for schedule(static) num_threads(threads) if (threads > 1 && (count) >= kParallelMin))
+#define CLUMPDEM_PARALLEL_FOR_MAX(count, var)                                                             \
+  CLUMPDEM_PRAGMA(omp parallel for schedule(static) num_threads(threads) if (threads > 1 && (count) >= kParallelMin) \
+                      reduction(max : var))
+#else
+#define CLUMPDEM_PARALLEL_FOR(count)
+#define CLUMPDEM_PARALLEL_FOR_MAX(count, var)
+#endif
+
+// First half kick (v, L) and drift (x, quaternion leapfrog of Karavaev, Kopysov & Sarmakeeva
+// 2015, section 2, after Fincham 1992, Mol. Simul. 8:165; arranged as velocity Verlet,
+// docs/method.md "Integrator") of one body with the forces at t, the velocities the contact
+// law sees at t + h, the member spheres, and the body's squared displacement since the last
+// rebuild (an upper bound for any member centre, see displacement_since_rebuild).
+double World::kick_drift(int b, double h) {
+  const double hh = 0.5 * h;
+  const Vec3 accel = force_[b] * body_inv_mass_[b] + gravity_;
+  const Vec3 v = velocity_[b] + accel * hh;
+  velocity_[b] = v;
+  const Vec3 l_now = angular_momentum_[b];
+  const Vec3 torque = torque_[b];
+  const Vec3 l_half = l_now + torque * hh;
+  const Vec3 x = position_[b] + v * h;
+  position_[b] = x;
+  // Velocities for the forces at t + h, extrapolated with the forces at t (second order).
+  contact_velocity_[b] = v + accel * hh;
+  angular_momentum_[b] = l_half;
+  if (body_isotropic_[b]) {
+    // w = L / I in the world frame: no rotation matrices. A body that does not turn
+    // (L(t) = L(t + h/2) = 0) keeps its quaternion as it is.
+    const double inv_i = body_inv_inertia_[b];
+    const bool turning = l_now[0] != 0.0 || l_now[1] != 0.0 || l_now[2] != 0.0 || l_half[0] != 0.0 ||
+                         l_half[1] != 0.0 || l_half[2] != 0.0;
+    if (turning) {
+      const Quat q = orientation_[b];
+      const Quat q_half = advance_quat_world(q, q, l_now * inv_i, hh);
+      orientation_[b] = advance_quat_world(q, q_half, l_half * inv_i, h);
+    }
+    contact_angular_velocity_[b] = (l_half + torque * hh) * inv_i;
+    if (body_plain_sphere_[b]) {
+      // One sphere at the COM: its centre is the body position.
+      sphere_position_[body_first_sphere_[b]] = x;
+      return (x - rebuild_position_[b]).squaredNorm();
+    }
+  } else {
+    // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
+    const Vec3& inertia = body_inertia_[b];
+    const Quat q = orientation_[b];
+    const Vec3 wb = quat_to_matrix(q).transpose() * l_now;
+    const Quat q_half = advance_quat(q, q, wb.cwiseQuotient(inertia), hh);
+    const Vec3 wb_half = (quat_to_matrix(q_half).transpose() * l_half).cwiseQuotient(inertia);
+    orientation_[b] = advance_quat(q, q_half, wb_half, h);
+    contact_angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half + torque * hh, inertia);
+  }
+  update_spheres(b);
+  const double moved = displacement_since_rebuild(b);
+  return moved * moved;
+}
+
+// Force and torque at t + h, then the second half kick: v(t + h), L(t + h), w(t + h).
+void World::accumulate_kick(int b, double h) {
+  accumulate(b);
+  velocity_[b] += (force_[b] * body_inv_mass_[b] + gravity_) * (0.5 * h);
+  const Vec3 l = angular_momentum_[b] + torque_[b] * (0.5 * h);
+  angular_momentum_[b] = l;
+}
+
+const std::vector<Vec3>& World::body_angular_velocity() const {
+  if (!angular_velocity_valid_) {
+    for (std::size_t b = 0; b < angular_velocity_.size(); ++b)
+      angular_velocity_[b] = body_isotropic_[b] ? Vec3(angular_momentum_[b] * body_inv_inertia_[b])
+                                                : angular_velocity_of(orientation_[b], angular_momentum_[b],
+                                                                      body_inertia_[b]);
+    angular_velocity_valid_ = true;
+  }
+  return angular_velocity_;
+}
+
+// Whether a writer has a frame due at time t (to half a step).
+bool World::frame_due(double t) const {
+  const double half = 0.5 * dt();
+  for (const WriterEntry& w : writers_)
+    if (!w.begun || t >= w.start + static_cast<double>(w.frames) * w.every - half) return true;
+  return false;
+}
+
+// One pass over the bodies per step: the second half kick of a step and the first half kick
+// and drift of the next are done together, except where the state at the step's end must
+// exist for all bodies at once (a frame is due, or the last step of the call). The
+// arithmetic per body is the same either way.
 void World::step(long n) {
   if (n < 0) fail("step count must be >= 0 (got ", n, ")");
   prepare();
+  if (n == 0) return;
   const double h = dt();
+  const int nb = n_bodies();
+  auto t0 = Clock::now();
+  double moved = 0.0;  // the largest squared displacement since the last rebuild
+  CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
+  for (int b = 0; b < nb; ++b) moved = std::max(moved, kick_drift(b, h));
+  stage_times_.bodies += seconds_since(t0);
   for (long s = 0; s < n; ++s) {
-    // Half kick (translation, angular momentum) and drift (position, quaternion leapfrog of
-    // Karavaev, Kopysov & Sarmakeeva 2015, section 2, after Fincham 1992, Mol. Simul. 8:165;
-    // arranged as velocity Verlet, docs/method.md "Integrator").
-    for (int b = 0; b < n_bodies(); ++b) {
-      const Template& t = *templates_[body_template_[b]];
-      const Vec3& inertia = t.principal_inertia();
-      const Vec3 accel = force_[b] / t.mass() + gravity_;
-      velocity_[b] += accel * (0.5 * h);
-      const Vec3 l_now = angular_momentum_[b];
-      const Vec3 l_half = l_now + torque_[b] * (0.5 * h);
-      const Quat q = orientation_[b];
-      // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
-      const Vec3 wb = quat_to_matrix(q).transpose() * l_now;
-      const Quat q_half = advance_quat(q, q, wb.cwiseQuotient(inertia), 0.5 * h);
-      const Vec3 wb_half = (quat_to_matrix(q_half).transpose() * l_half).cwiseQuotient(inertia);
-      orientation_[b] = advance_quat(q, q_half, wb_half, h);
-      angular_momentum_[b] = l_half;
-      position_[b] += velocity_[b] * h;
-      // Velocities for the forces at t + h, extrapolated with the forces at t (second order).
-      contact_velocity_[b] = velocity_[b] + accel * (0.5 * h);
-      contact_angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half + torque_[b] * (0.5 * h), inertia);
+    // Neighbour lists when some member may have moved half the skin, then forces at t + h.
+    if (!neighbors_valid_ || effective_skin() != built_skin_ || moved > 0.25 * built_skin_ * built_skin_)
+      rebuild_neighbors();
+    t0 = Clock::now();
+    evaluate_contacts();
+    auto t1 = Clock::now();
+    stage_times_.contacts += std::chrono::duration<double>(t1 - t0).count();
+    const bool more = s + 1 < n;
+    if (more && !frame_due(time_ + h)) {
+      moved = 0.0;
+      CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
+      for (int b = 0; b < nb; ++b) {
+        accumulate_kick(b, h);
+        moved = std::max(moved, kick_drift(b, h));
+      }
+      time_ += h;
+      ++steps_;
+      ++stage_times_.steps;
+      angular_velocity_valid_ = false;
+      stage_times_.bodies += seconds_since(t1);
+      continue;
     }
-    // Spheres, neighbour lists, forces at t + h.
-    update_spheres();
-    if (needs_rebuild()) rebuild_neighbors();
-    compute_forces();
-    // Second half kick: v(t + h), L(t + h), w(t + h).
-    for (int b = 0; b < n_bodies(); ++b) {
-      const Template& t = *templates_[body_template_[b]];
-      velocity_[b] += (force_[b] / t.mass() + gravity_) * (0.5 * h);
-      angular_momentum_[b] += torque_[b] * (0.5 * h);
-      angular_velocity_[b] = angular_velocity_of(orientation_[b], angular_momentum_[b], t.principal_inertia());
-    }
+    CLUMPDEM_PARALLEL_FOR(nb)
+    for (int b = 0; b < nb; ++b) accumulate_kick(b, h);
     time_ += h;
     ++steps_;
-    write_due_frames();
+    angular_velocity_valid_ = false;
+    ++stage_times_.steps;
+    stage_times_.bodies += seconds_since(t1);
+    if (!writers_.empty()) {
+      t0 = Clock::now();
+      write_due_frames();
+      stage_times_.output += seconds_since(t0);
+    }
+    if (more) {
+      t0 = Clock::now();
+      moved = 0.0;
+      CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
+      for (int b = 0; b < nb; ++b) moved = std::max(moved, kick_drift(b, h));
+      stage_times_.bodies += seconds_since(t0);
+    }
   }
 }
 
@@ -387,65 +556,96 @@ void World::write_due_frames() {
 // Step stages
 // ---------------------------------------------------------------------------------------------
 
-// Member sphere centres from each body's pose.
-void World::update_spheres() {
-  for (int b = 0; b < n_bodies(); ++b) {
-    const Template& t = *templates_[body_template_[b]];
-    const Mat3 r = quat_to_matrix(orientation_[b]);
-    const int first = body_first_sphere_[b];
-    for (int k = 0; k < t.n_spheres(); ++k) sphere_position_[first + k] = position_[b] + r * t.sphere_centers()[k];
+// Member sphere centres of one body from its pose.
+void World::update_spheres(int b) {
+  const int first = body_first_sphere_[b];
+  if (body_plain_sphere_[b]) {
+    sphere_position_[first] = position_[b];
+    return;
   }
+  const Template& t = *templates_[body_template_[b]];
+  const Mat3 r = quat_to_matrix(orientation_[b]);
+  for (int k = 0; k < t.n_spheres(); ++k) sphere_position_[first + k] = position_[b] + r * t.sphere_centers()[k];
 }
 
-// A rebuild is due when some sphere may have moved half the skin since the last one:
-// |x - x0| + 2 r_b |vec(q q0^-1)| bounds the displacement of any point within r_b of the COM.
+// An upper bound of how far any member centre of the body has moved since the last rebuild:
+// |x - x0| + 2 r_c |vec(q q0^-1)|, r_c the largest member-centre distance from the COM (the
+// chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| = sin(theta / 2)).
+double World::displacement_since_rebuild(int b) const {
+  const double shift = (position_[b] - rebuild_position_[b]).norm();
+  if (body_center_radius_[b] == 0.0) return shift;
+  const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
+  return shift + 2.0 * body_center_radius_[b] * dq.tail<3>().norm();
+}
+
+// A rebuild is due when some member centre may have moved half the skin since the last one.
 bool World::needs_rebuild() const {
   if (!neighbors_valid_ || effective_skin() != built_skin_) return true;
-  const double limit = 0.5 * built_skin_;
-  for (int b = 0; b < n_bodies(); ++b) {
-    const double rb = templates_[body_template_[b]]->bounding_radius();
-    const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
-    const double moved = (position_[b] - rebuild_position_[b]).norm() + 2.0 * rb * dq.tail<3>().norm();
-    if (moved > limit) return true;
-  }
+  for (int b = 0; b < n_bodies(); ++b)
+    if (displacement_since_rebuild(b) > 0.5 * built_skin_) return true;
   return false;
+}
+
+void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
+  const std::size_t n = keys.size();
+  std::vector<Vec3> new_xi(n, Vec3::Zero());
+  std::vector<std::uint8_t> new_touching(n, 0);
+  // Carry the history (and whether the pair touched, so that a pair that has come apart
+  // still gets its history reset) of pairs present in both the old and the new list.
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    while (o < key.size() && key[o] < keys[k]) ++o;
+    if (o < key.size() && key[o] == keys[k]) {
+      new_xi[k] = xi[o];
+      new_touching[k] = touching[o];
+    }
+  }
+  key.swap(keys);
+  xi.swap(new_xi);
+  touching.swap(new_touching);
+  force.assign(n, Vec3::Zero());
+  point.assign(n, Vec3::Zero());
 }
 
 // Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
 // skin; tangential history carried over by key.
 void World::rebuild_neighbors() {
+  auto t0 = Clock::now();
   const double sk = effective_skin();
   // Body boxes, enlarged by half the skin on every side.
   boxes_.resize(n_bodies());
   for (int b = 0; b < n_bodies(); ++b) {
-    const Template& t = *templates_[body_template_[b]];
     const int first = body_first_sphere_[b];
+    const int count = templates_[body_template_[b]]->n_spheres();
     Aabb box{Vec3::Constant(kInf), Vec3::Constant(-kInf)};
-    for (int k = 0; k < t.n_spheres(); ++k) {
-      const Vec3 r = Vec3::Constant(sphere_radius_[first + k] + 0.5 * sk);
-      box.lower = box.lower.cwiseMin(sphere_position_[first + k] - r);
-      box.upper = box.upper.cwiseMax(sphere_position_[first + k] + r);
+    for (int k = first; k < first + count; ++k) {
+      const Vec3 r = Vec3::Constant(sphere_radius_[k] + 0.5 * sk);
+      box.lower = box.lower.cwiseMin(sphere_position_[k] - r);
+      box.upper = box.upper.cwiseMax(sphere_position_[k] + r);
     }
     boxes_[b] = box;
   }
   body_pairs_.clear();
   broadphase_->find_pairs(boxes_, body_pairs_);
+  auto t1 = Clock::now();
+  stage_times_.broadphase += std::chrono::duration<double>(t1 - t0).count();
 
   // Member sphere pairs of the candidate body pairs whose gap is below the skin. Two plain
   // spheres are tested directly; otherwise the midphase: the tree of the body with more
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
-  std::vector<PairSlot> pairs;
+  std::vector<std::uint64_t> keys;
+  keys.reserve(sphere_pairs_.size() + sphere_pairs_.size() / 4 + 16);
   std::vector<std::pair<int, int>> candidates;
+  auto test = [&](int i, int j) {
+    if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
+      keys.push_back(pair_key(i, j));
+  };
   for (auto [a, b] : body_pairs_) {
     if (a > b) std::swap(a, b);
     const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
     const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
-    auto test = [&](int i, int j) {
-      if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
-        pairs.push_back(PairSlot{pair_key(i, j)});
-    };
     if (na == 1 && nb == 1) {
       test(fa, fb);
       continue;
@@ -469,17 +669,20 @@ void World::rebuild_neighbors() {
         test(fa + jq, fb + ip);
     }
   }
-  std::sort(pairs.begin(), pairs.end(), [](const PairSlot& x, const PairSlot& y) { return x.key < y.key; });
+  std::vector<std::uint64_t> scratch;
+  std::vector<int> count;
+  sort_keys(keys, n_spheres(), scratch, count);
+  sphere_pairs_.replace_keys(keys);
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
-  // the candidates are decided by the world-frame test.
-  std::vector<PairSlot> wall_pairs;
+  // the candidates are decided by the world-frame test. Generated in key order.
+  std::vector<std::uint64_t> wall_keys;
   std::vector<int> members;
   const int n_walls = static_cast<int>(walls_.size());
   auto wall_test = [&](int s, int w) {
     if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
-      wall_pairs.push_back(PairSlot{pair_key(s, w)});
+      wall_keys.push_back(pair_key(s, w));
   };
   for (int b = 0; b < n_bodies() && n_walls > 0; ++b) {
     const Template& t = *templates_[body_template_[b]];
@@ -499,26 +702,41 @@ void World::rebuild_neighbors() {
       for (int k : members) wall_test(first + k, w);
     }
   }
-  std::sort(wall_pairs.begin(), wall_pairs.end(), [](const PairSlot& x, const PairSlot& y) { return x.key < y.key; });
-
-  // Carry the history of pairs present in both the old and the new list.
-  auto carry = [](const std::vector<PairSlot>& old_list, std::vector<PairSlot>& new_list) {
-    auto it = old_list.begin();
-    for (PairSlot& p : new_list) {
-      while (it != old_list.end() && it->key < p.key) ++it;
-      if (it != old_list.end() && it->key == p.key) p = *it;
-    }
-  };
-  carry(sphere_pairs_, pairs);
-  carry(wall_pairs_, wall_pairs);
-  sphere_pairs_ = std::move(pairs);
-  wall_pairs_ = std::move(wall_pairs);
+  sort_keys(wall_keys, n_spheres(), scratch, count);
+  wall_pairs_.replace_keys(wall_keys);
+  build_incidence();
 
   rebuild_position_ = position_;
   rebuild_orientation_ = orientation_;
   built_skin_ = sk;
   neighbors_valid_ = true;
   ++rebuilds_;
+  stage_times_.neighbor_lists += seconds_since(t1);
+}
+
+// Per body, its sphere-pair and wall-pair entries in ascending pair order (counting sort).
+void World::build_incidence() {
+  const int nb = n_bodies();
+  body_pair_first_.assign(nb + 1, 0);
+  for (std::uint64_t k : sphere_pairs_.key) {
+    ++body_pair_first_[sphere_body_[key_first(k)] + 1];
+    ++body_pair_first_[sphere_body_[key_second(k)] + 1];
+  }
+  for (int b = 0; b < nb; ++b) body_pair_first_[b + 1] += body_pair_first_[b];
+  body_pair_entry_.resize(2 * sphere_pairs_.size());
+  std::vector<int> fill(body_pair_first_.begin(), body_pair_first_.end() - 1);
+  for (std::size_t p = 0; p < sphere_pairs_.size(); ++p) {
+    const int e = static_cast<int>(p) << 1;
+    body_pair_entry_[fill[sphere_body_[key_first(sphere_pairs_.key[p])]]++] = e;
+    body_pair_entry_[fill[sphere_body_[key_second(sphere_pairs_.key[p])]]++] = e | 1;
+  }
+  body_wall_first_.assign(nb + 1, 0);
+  for (std::uint64_t k : wall_pairs_.key) ++body_wall_first_[sphere_body_[key_first(k)] + 1];
+  for (int b = 0; b < nb; ++b) body_wall_first_[b + 1] += body_wall_first_[b];
+  body_wall_entry_.resize(wall_pairs_.size());
+  fill.assign(body_wall_first_.begin(), body_wall_first_.end() - 1);
+  for (std::size_t p = 0; p < wall_pairs_.size(); ++p)
+    body_wall_entry_[fill[sphere_body_[key_first(wall_pairs_.key[p])]]++] = static_cast<int>(p);
 }
 
 // A contact of member `local` of `body` at the surface point s (the point of its undeformed
@@ -539,127 +757,152 @@ const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
   return pair_table_[mat_a * materials_.size() + mat_b];
 }
 
-// Hertz-Mindlin forces of every touching pair, summed per body in key order (deterministic).
-void World::compute_forces() {
+// Hertz-Mindlin forces of every candidate pair; each pair writes only its own slot (force on
+// the b side, contact point, history), so the loop runs in parallel with the same result.
+void World::evaluate_contacts() {
   const double h = dt();
-  force_ = external_force_;
-  torque_ = external_torque_;
-
   auto surface_velocity = [&](int body, const Vec3& p) {
     return Vec3(contact_velocity_[body] + contact_angular_velocity_[body].cross(p - position_[body]));
   };
-  auto body_mass = [&](int body) { return templates_[body_template_[body]]->mass(); };
-  auto sphere_material = [&](int s) { return template_material_[body_template_[sphere_body_[s]]]; };
+  auto body_mass = [&](int body) { return 1.0 / body_inv_mass_[body]; };
 
   // Geometry of a sphere-sphere slot: overlap and unit normal from i to j; false when not
   // touching or buried (the surface of i or of j there is inside its own clump).
-  auto sphere_contact = [&](const PairSlot& slot, Vec3& n, double& overlap) {
-    const int i = key_first(slot.key), j = key_second(slot.key);
+  auto sphere_contact = [&](std::uint64_t key, Vec3& n, double& overlap) {
+    const int i = key_first(key), j = key_second(key);
     const Vec3 d = sphere_position_[j] - sphere_position_[i];
-    const double dist = d.norm();
-    overlap = sphere_radius_[i] + sphere_radius_[j] - dist;
+    const double reach = sphere_radius_[i] + sphere_radius_[j];
+    const double dist_sq = d.squaredNorm();
+    if (dist_sq > reach * reach * (1.0 + 1e-9)) return false;  // clearly apart; exact test below
+    const double dist = std::sqrt(dist_sq);
+    overlap = reach - dist;
     if (!(overlap > 0.0)) return false;
     n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
+    if (!filter_buried_contacts) return true;
     const int a = sphere_body_[i], b = sphere_body_[j];
-    return !(filter_buried_contacts &&
-             (buried(a, i - body_first_sphere_[a], sphere_position_[i] + sphere_radius_[i] * n) ||
+    return !((!body_plain_sphere_[a] &&
+              buried(a, i - body_first_sphere_[a], sphere_position_[i] + sphere_radius_[i] * n)) ||
+             (!body_plain_sphere_[b] &&
               buried(b, j - body_first_sphere_[b], sphere_position_[j] - sphere_radius_[j] * n)));
   };
   // Geometry of a sphere-wall slot: the overlap; false when not touching or buried.
-  auto wall_contact = [&](const PairSlot& slot, double& overlap) {
-    const int s = key_first(slot.key);
-    const Wall& wall = walls_[key_second(slot.key)];
+  auto wall_contact = [&](std::uint64_t key, double& overlap) {
+    const int s = key_first(key);
+    const Wall& wall = walls_[key_second(key)];
     overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
     if (!(overlap > 0.0)) return false;
     const int body = sphere_body_[s];
-    return !(filter_buried_contacts &&
+    return !(filter_buried_contacts && !body_plain_sphere_[body] &&
              buried(body, s - body_first_sphere_[body], sphere_position_[s] - sphere_radius_[s] * wall.normal));
   };
-  auto sphere_r_star = [&](const PairSlot& slot) {
-    const double ri = sphere_radius_[key_first(slot.key)], rj = sphere_radius_[key_second(slot.key)];
+  auto sphere_r_star = [&](std::uint64_t key) {
+    const double ri = sphere_radius_[key_first(key)], rj = sphere_radius_[key_second(key)];
     return ri * rj / (ri + rj);
   };
-  auto group_of_pair = [&](const PairSlot& slot) {
-    return pair_key(sphere_body_[key_first(slot.key)], sphere_body_[key_second(slot.key)]);
+  auto group_of_pair = [&](std::uint64_t key) {
+    return pair_key(sphere_body_[key_first(key)], sphere_body_[key_second(key)]);
   };
-  auto group_of_wall = [&](const PairSlot& slot) {
-    return pair_key(sphere_body_[key_first(slot.key)], -1 - key_second(slot.key));
-  };
+  auto group_of_wall = [&](std::uint64_t key) { return pair_key(sphere_body_[key_first(key)], -1 - key_second(key)); };
 
   // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as
   // one contact of the summed normal stiffness, 2 zeta sqrt(m* sum S), shared in proportion to
   // each sphere contact's stiffness: zeta_i = zeta sqrt(S_i / sum S). S_i ~ sqrt(R*_i d_i)
-  // (one material pair per group), summed in slot order (deterministic).
+  // (one material pair per group), summed in slot order (serial: deterministic).
   group_stiffness_.clear();
   if (body_pair_damping) {
     Vec3 n;
     double overlap;
-    for (const PairSlot& slot : sphere_pairs_)
-      if (sphere_contact(slot, n, overlap)) group_stiffness_[group_of_pair(slot)] += std::sqrt(sphere_r_star(slot) * overlap);
-    for (const PairSlot& slot : wall_pairs_)
-      if (wall_contact(slot, overlap))
-        group_stiffness_[group_of_wall(slot)] += std::sqrt(sphere_radius_[key_first(slot.key)] * overlap);
+    for (std::uint64_t key : sphere_pairs_.key)
+      if (sphere_contact(key, n, overlap)) group_stiffness_[group_of_pair(key)] += std::sqrt(sphere_r_star(key) * overlap);
+    for (std::uint64_t key : wall_pairs_.key)
+      if (wall_contact(key, overlap)) group_stiffness_[group_of_wall(key)] += std::sqrt(sphere_radius_[key_first(key)] * overlap);
   }
   auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
-    return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_[group]) : 1.0;
+    return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_.find(group)->second) : 1.0;
   };
 
-  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n.
-  for (PairSlot& slot : sphere_pairs_) {
+  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
+  PairList& sp = sphere_pairs_;
+  const long n_sp = static_cast<long>(sp.size());
+  CLUMPDEM_PARALLEL_FOR(n_sp)
+  for (long k = 0; k < n_sp; ++k) {
     Vec3 n;
     double overlap;
-    if (!sphere_contact(slot, n, overlap)) {
-      slot.touching = false;
-      slot.xi.setZero();
+    const std::uint64_t key = sp.key[k];
+    if (!sphere_contact(key, n, overlap)) {
+      if (sp.touching[k]) {
+        sp.touching[k] = 0;
+        sp.xi[k].setZero();
+      }
       continue;
     }
-    const int i = key_first(slot.key), j = key_second(slot.key);
+    const int i = key_first(key), j = key_second(key);
     const int a = sphere_body_[i], b = sphere_body_[j];
     const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const double ma = body_mass(a), mb = body_mass(b);
-    const double r_star = sphere_r_star(slot);
-    const PairParams& pp = pair_params(sphere_material(i), sphere_material(j));
-    const double share = damping_share(group_of_pair(slot), r_star, overlap);
+    const double r_star = sphere_r_star(key);
+    const PairParams& pp = pair_params(sphere_material_[i], sphere_material_[j]);
+    const double share = damping_share(group_of_pair(key), r_star, overlap);
     const ContactInput ci{pp.e_star, pp.g_star, r_star, ma * mb / (ma + mb), pp.zeta_n * share, pp.zeta_t * share,
                           pp.friction, pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h};
-    // F acts on body b (the j side), -F on body a.
-    const Vec3 f = evaluate_contact(ci, slot.xi).force;
-    force_[b] += f;
-    torque_[b] += (p - position_[b]).cross(f);
-    force_[a] -= f;
-    torque_[a] -= (p - position_[a]).cross(f);
-    slot.touching = true;
-    slot.point = p;
-    slot.overlap = overlap;
-    slot.normal = -n;
-    slot.force = -f;
+    sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
+    sp.point[k] = p;
+    sp.touching[k] = 1;
   }
 
   // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.
-  for (PairSlot& slot : wall_pairs_) {
+  PairList& wp = wall_pairs_;
+  const long n_wp = static_cast<long>(wp.size());
+  CLUMPDEM_PARALLEL_FOR(n_wp)
+  for (long k = 0; k < n_wp; ++k) {
     double overlap;
-    if (!wall_contact(slot, overlap)) {
-      slot.touching = false;
-      slot.xi.setZero();
+    const std::uint64_t key = wp.key[k];
+    if (!wall_contact(key, overlap)) {
+      if (wp.touching[k]) {
+        wp.touching[k] = 0;
+        wp.xi[k].setZero();
+      }
       continue;
     }
-    const int s = key_first(slot.key);
-    const Wall& wall = walls_[key_second(slot.key)];
+    const int s = key_first(key);
+    const Wall& wall = walls_[key_second(key)];
     const int body = sphere_body_[s];
     const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
-    const PairParams& pp = pair_params(sphere_material(s), wall.material);
-    const double share = damping_share(group_of_wall(slot), sphere_radius_[s], overlap);
+    const PairParams& pp = pair_params(sphere_material_[s], wall.material);
+    const double share = damping_share(group_of_wall(key), sphere_radius_[s], overlap);
     const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
                           pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};
-    const Vec3 f = evaluate_contact(ci, slot.xi).force;
-    force_[body] += f;
-    torque_[body] += (p - position_[body]).cross(f);
-    slot.touching = true;
-    slot.point = p;
-    slot.overlap = overlap;
-    slot.normal = wall.normal;
-    slot.force = f;
+    wp.force[k] = evaluate_contact(ci, wp.xi[k]).force;
+    wp.point[k] = p;
+    wp.touching[k] = 1;
   }
+}
+
+// Force and torque of one body: external load plus its touching pairs, in ascending pair
+// order (sphere pairs, then walls): the same sums whatever the number of threads.
+void World::accumulate(int b) {
+  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+  if (external_loads_) {
+    f = external_force_[b];
+    t = external_torque_[b];
+  }
+  const Vec3 x = position_[b];
+  for (int e = body_pair_first_[b]; e < body_pair_first_[b + 1]; ++e) {
+    const int entry = body_pair_entry_[e];
+    const int k = entry >> 1;
+    if (!sphere_pairs_.touching[k]) continue;
+    const Vec3 fk = (entry & 1) ? sphere_pairs_.force[k] : Vec3(-sphere_pairs_.force[k]);
+    f += fk;
+    t += (sphere_pairs_.point[k] - x).cross(fk);
+  }
+  for (int e = body_wall_first_[b]; e < body_wall_first_[b + 1]; ++e) {
+    const int k = body_wall_entry_[e];
+    if (!wall_pairs_.touching[k]) continue;
+    f += wall_pairs_.force[k];
+    t += (wall_pairs_.point[k] - x).cross(wall_pairs_.force[k]);
+  }
+  force_[b] = f;
+  torque_[b] = t;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -670,7 +913,7 @@ double World::kinetic_energy() const {
   double e = 0.0;
   for (int b = 0; b < n_bodies(); ++b)
     e += 0.5 * templates_[body_template_[b]]->mass() * velocity_[b].squaredNorm() +
-         0.5 * angular_velocity_[b].dot(angular_momentum_[b]);
+         0.5 * body_angular_velocity()[b].dot(angular_momentum_[b]);
   return e;
 }
 
@@ -680,20 +923,27 @@ double World::potential_energy() const {
   return e;
 }
 
+// Normal and overlap are recomputed from the member positions, which have not moved since
+// the forces were evaluated (the second half kick changes velocities only).
 std::vector<ContactRecord> World::contacts() const {
   std::vector<ContactRecord> out;
-  for (const PairSlot& slot : sphere_pairs_) {
-    if (!slot.touching) continue;
-    const int i = key_first(slot.key), j = key_second(slot.key);
+  for (std::size_t k = 0; k < sphere_pairs_.size(); ++k) {
+    if (!sphere_pairs_.touching[k]) continue;
+    const int i = key_first(sphere_pairs_.key[k]), j = key_second(sphere_pairs_.key[k]);
     const int a = sphere_body_[i], b = sphere_body_[j];
-    out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, slot.point,
-                                slot.normal, slot.overlap, slot.force});
+    const Vec3 d = sphere_position_[j] - sphere_position_[i];
+    const double dist = d.norm();
+    const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
+    out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, sphere_pairs_.point[k],
+                                -n, sphere_radius_[i] + sphere_radius_[j] - dist, -sphere_pairs_.force[k]});
   }
-  for (const PairSlot& slot : wall_pairs_) {
-    if (!slot.touching) continue;
-    const int s = key_first(slot.key), a = sphere_body_[s];
-    out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, key_second(slot.key), slot.point, slot.normal,
-                                slot.overlap, slot.force});
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    if (!wall_pairs_.touching[k]) continue;
+    const int s = key_first(wall_pairs_.key[k]), w = key_second(wall_pairs_.key[k]), a = sphere_body_[s];
+    const Wall& wall = walls_[w];
+    out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, w, wall_pairs_.point[k], wall.normal,
+                                sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal),
+                                wall_pairs_.force[k]});
   }
   return out;
 }

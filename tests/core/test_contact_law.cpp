@@ -122,7 +122,10 @@ TEST(ContactLaw, TangentialSpringDashpotAndCoulombCap) {
   EXPECT_FALSE(out.sliding);
   EXPECT_NEAR((xi - Vec3(1e-6 * in.dt, 0, 0)).norm(), 0.0, 1e-25);
   const Vec3 ft_expected = -st * xi - eta_t * in.velocity;
-  EXPECT_NEAR((out.force - fn * in.normal - ft_expected).norm() / ft_expected.norm(), 0.0, 1e-14);
+  // The normal part to 1e-14 relative; the tangential part (1e-6 of it here) is separated
+  // with the returned normal force, so that the normal force's last bits do not count.
+  EXPECT_NEAR(out.normal_force / fn - 1.0, 0.0, 1e-14);
+  EXPECT_NEAR((out.force - out.normal_force * in.normal - ft_expected).norm() / ft_expected.norm(), 0.0, 1e-14);
   // Gross slip along (1, 2, 0): the cap on spring + dashpot.
   in.velocity = Vec3(1.0, 2.0, 0.0);
   xi = Vec3::Zero();

@@ -3,7 +3,9 @@
 
 #include <cstdint>
 #include <cstring>
+#include <random>
 
+#include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
 #include "scenes.hpp"
 #include "test_util.hpp"
@@ -79,4 +81,58 @@ TEST(Determinism, SplitRunsAreBitIdentical) {
   expect_identical(*a, *b);
   expect_identical(*a, *c);
   EXPECT_EQ(c->step_count(), 2000);
+}
+
+// The number of threads changes nothing (World::threads; OpenMP). Loops below 1024 items run
+// serially whatever `threads` says, so the scenes are large enough for every loop to be split:
+// a settling lattice of 2048 spheres and one of 1152 clumps (8 spheres each) with friction,
+// with 1, 2 and 3 threads, and with body-pair damping on.
+TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
+  if (!World::has_openmp()) GTEST_SKIP() << "built without OpenMP";
+  SceneMaterials m;
+  // nx x nx x nz bodies of `tmpl` on a lattice of spacing `a` in a box, velocities U(-v, v).
+  auto lattice = [&](const TemplatePtr& tmpl, int nx, int nz, double a, double v, int threads, bool pair_damping) {
+    auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
+    w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
+    w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
+    w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-v, v);
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < nx; ++j)
+        for (int i = 0; i < nx; ++i)
+          w->add_body(tmpl, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(),
+                      Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng)) * 100.0);
+    w->set_dt(5e-6);
+    w->threads = threads;
+    w->body_pair_damping = pair_damping;
+    return w;
+  };
+  // Spheres of 1 mm, spacing 2.2 mm: after 0.02 s the lower layers have landed.
+  auto ball = Template::sphere(1e-3, m.grain);
+  auto one = lattice(ball, 16, 8, 2.2e-3, 0.01, 1, false);
+  auto two = lattice(ball, 16, 8, 2.2e-3, 0.01, 2, false);
+  one->step(4000);
+  two->step(4000);
+  EXPECT_GT(one->contacts().size(), 300u);
+  note("threads_sphere_contacts", static_cast<double>(one->contacts().size()));
+  expect_identical(*one, *two);
+  // Clumps of 2 x 2 x 2 spheres (r = 1 mm, centres +-0.6 mm), 0.1 mm apart, colliding at
+  // up to 0.1 m/s; 3 threads and body-pair damping as well.
+  std::vector<Vec3> centers;
+  for (int c = 0; c < 8; ++c) centers.push_back(Vec3(c & 1 ? 0.6e-3 : -0.6e-3, c & 2 ? 0.6e-3 : -0.6e-3, c & 4 ? 0.6e-3 : -0.6e-3));
+  auto clump = Template::from_spheres(centers, std::vector<double>(8, 1e-3), m.grain,
+                                      naive_sphere_sum_mass_properties(centers, std::vector<double>(8, 1e-3), m.grain.density));
+  for (bool pair_damping : {false, true}) {
+    std::vector<std::unique_ptr<World>> worlds;
+    for (int threads : {1, 2, 3}) {
+      worlds.push_back(lattice(clump, 12, 8, 3.3e-3, 0.05, threads, pair_damping));
+      worlds.back()->step(1000);
+    }
+    EXPECT_GT(worlds[0]->contacts().size(), 300u);
+    note(pair_damping ? "threads_clump_contacts_pair_damping" : "threads_clump_contacts",
+         static_cast<double>(worlds[0]->contacts().size()));
+    expect_identical(*worlds[0], *worlds[1]);
+    expect_identical(*worlds[0], *worlds[2]);
+  }
 }

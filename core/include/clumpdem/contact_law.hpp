@@ -4,6 +4,8 @@
 // EDEM and LIGGGHTS, e.g. Antypov & Elliott 2011, EPL 94:50004).
 #pragma once
 
+#include <cmath>
+
 #include "clumpdem/types.hpp"
 
 namespace clumpdem {
@@ -55,7 +57,49 @@ struct ContactOutput {
 // incremented by v_t dt, and, when sliding, reset so that the spring alone carries the capped
 // force. The cap |F_t| <= mu |F_n| applies to the total tangential force (spring + dashpot),
 // and when capped the force points along the uncapped trial force, which opposes the slip.
-ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi);
+// Inline: it is the engine's innermost loop. sqrt(R* d) is formed once; the magnitude of xi
+// is kept by one scale factor sqrt(|xi|^2 / |xi_projected|^2).
+inline ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
+  const Vec3& n = in.normal;
+  const double d = in.overlap;
+
+  // Normal: Hertz spring plus dashpot, F_n = 4/3 E* sqrt(R*) d^1.5 - eta_n v_n
+  // = 2/3 S_n d - 2 zeta_n sqrt(m* S_n) v_n with S_n = 2 E* sqrt(R* d).
+  const double vn = in.velocity.dot(n);
+  const double root_rd = std::sqrt(in.r_star * d);
+  const double s_n = 2.0 * in.e_star * root_rd;
+  double fn = (2.0 / 3.0) * s_n * d - 2.0 * in.zeta_n * std::sqrt(in.m_star * s_n) * vn;
+  if (in.clamp_normal_force && fn < 0.0) fn = 0.0;
+
+  // Tangential history: rotate into the current tangent plane, keeping its magnitude.
+  const double xi_sq = xi.squaredNorm();
+  if (xi_sq > 0.0) {
+    xi -= xi.dot(n) * n;
+    const double proj_sq = xi.squaredNorm();
+    if (proj_sq > 0.0) xi *= std::sqrt(xi_sq / proj_sq);
+  }
+
+  // Increment by the tangential slip of this step.
+  const Vec3 vt = in.velocity - vn * n;
+  xi += vt * in.dt;
+
+  // Mindlin spring plus dashpot: F_t = -S_t xi - eta_t v_t, S_t = 8 G* sqrt(R* d).
+  const double s_t = 8.0 * in.g_star * root_rd;
+  Vec3 ft = -s_t * xi - (2.0 * in.zeta_t * std::sqrt(in.m_star * s_t)) * vt;
+
+  // Coulomb cap on the total tangential force; when sliding, the spring alone carries the
+  // capped force so that the next step's trial force still opposes the slip.
+  bool sliding = false;
+  const double cap = in.friction * std::abs(fn);
+  const double ft_sq = ft.squaredNorm();
+  if (ft_sq > cap * cap) {
+    sliding = true;
+    const double ft_norm = std::sqrt(ft_sq);
+    ft = ft_norm > 0.0 ? Vec3(ft * (cap / ft_norm)) : Vec3::Zero();
+    xi = s_t > 0.0 ? Vec3(-ft / s_t) : Vec3::Zero();
+  }
+  return ContactOutput{fn, fn * n + ft, sliding};
+}
 
 // Hertz closed forms for a head-on impact at speed v (m/s), elastic (Johnson, Contact Mechanics,
 // 1985, section 11.4): duration t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), maximum overlap

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -83,6 +84,12 @@ class World {
   // and a wall) share the damping of one contact of their summed stiffness, so that a clump
   // touching with many spheres keeps the requested restitution (docs/method.md).
   bool body_pair_damping = false;
+  // Threads used by step() (OpenMP). Trajectories are bit for bit the same for any count:
+  // every per-pair and per-body result is computed by the same code whatever the partition,
+  // and each body sums its contacts in a fixed order (docs/performance.md "Threads").
+  int threads = 1;
+  // Whether the engine was built with OpenMP (otherwise threads > 1 is refused).
+  static bool has_openmp();
 
   // --- running -----------------------------------------------------------------------------
   void step(long n = 1);
@@ -102,7 +109,7 @@ class World {
   const std::vector<Vec3>& body_position() const { return position_; }              // (N x 3), m
   const std::vector<Quat>& body_orientation() const { return orientation_; }        // (N x 4), (w,x,y,z)
   const std::vector<Vec3>& body_velocity() const { return velocity_; }              // (N x 3), m/s
-  const std::vector<Vec3>& body_angular_velocity() const { return angular_velocity_; }  // (N x 3), rad/s
+  const std::vector<Vec3>& body_angular_velocity() const;  // (N x 3), rad/s, from L and q when asked
   const std::vector<Vec3>& body_angular_momentum() const { return angular_momentum_; }  // (N x 3), kg m^2/s
   const std::vector<Vec3>& body_force() const { return force_; }    // contact + external, N
   const std::vector<Vec3>& body_torque() const { return torque_; }  // about the COM, N m
@@ -130,14 +137,30 @@ class World {
   long sphere_pair_candidates() const { return static_cast<long>(sphere_pairs_.size()); }
   long wall_pair_candidates() const { return static_cast<long>(wall_pairs_.size()); }
 
+  // Wall-clock seconds spent in each stage of step() (docs/performance.md "Where the time goes").
+  struct StageTimes {
+    double bodies = 0.0;          // per body: force and torque sums, half kicks, drift, members
+    double broadphase = 0.0;      // body boxes and the broadphase back end (at rebuilds)
+    double neighbor_lists = 0.0;  // midphase, sphere pair lists, history carry-over (at rebuilds)
+    double contacts = 0.0;        // the contact law over every candidate pair
+    double output = 0.0;          // writers
+    long steps = 0;
+  };
+  const StageTimes& stage_times() const { return stage_times_; }
+  void reset_stage_times() { stage_times_ = StageTimes{}; }
+
  private:
-  struct PairSlot {
-    std::uint64_t key;  // (sphere a << 32) | sphere b, a < b; or (sphere << 32) | wall for walls
-    Vec3 xi = Vec3::Zero();
-    bool touching = false;
-    // Last evaluation, for contacts(): point, normal (into a), overlap, force on a.
-    Vec3 point = Vec3::Zero(), normal = Vec3::Zero(), force = Vec3::Zero();
-    double overlap = 0.0;
+  // Candidate pairs (neighbour list) in structure-of-arrays form, sorted by key, with the
+  // tangential history and the last evaluation (for contacts() and the per-body sums).
+  struct PairList {
+    std::vector<std::uint64_t> key;  // (sphere a << 32) | sphere b, a < b; or (sphere << 32) | wall
+    std::vector<Vec3> xi;            // tangential displacement, m
+    std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
+    std::vector<Vec3> point;         // last contact point, m
+    std::vector<std::uint8_t> touching;
+    std::size_t size() const { return key.size(); }
+    // New keys (sorted); the history of keys also in the old list is carried over.
+    void replace_keys(std::vector<std::uint64_t>& keys);
   };
   struct PairParams {
     double e_star, g_star, zeta_n, zeta_t, friction;
@@ -149,10 +172,17 @@ class World {
   void check_inside_walls(int body) const;
   void check_scene();
   void prepare();
-  void update_spheres();
+  void prepare_bodies();
+  void update_spheres(int body);
+  double displacement_since_rebuild(int body) const;
   bool needs_rebuild() const;
   void rebuild_neighbors();
-  void compute_forces();
+  void build_incidence();
+  void evaluate_contacts();
+  void accumulate(int body);
+  double kick_drift(int body, double h);
+  void accumulate_kick(int body, double h);
+  bool frame_due(double t) const;
   void write_due_frames();
   const PairParams& pair_params(int mat_a, int mat_b) const;
 
@@ -185,9 +215,13 @@ class World {
 
   // Body state (structure of arrays).
   std::vector<int> body_template_;
-  std::vector<Vec3> position_, velocity_, angular_momentum_, angular_velocity_;
+  std::vector<Vec3> position_, velocity_, angular_momentum_;
+  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step.
+  mutable std::vector<Vec3> angular_velocity_;
+  mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
   std::vector<Vec3> force_, torque_, external_force_, external_torque_;
+  bool external_loads_ = false;  // some body has a non-zero external load
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
@@ -195,13 +229,26 @@ class World {
   std::vector<Vec3> rebuild_position_;
   std::vector<Quat> rebuild_orientation_;
 
+  // Per-body constants: 1 / mass, principal inertia, whether it is isotropic (I1 = I2 = I3),
+  // the largest member-centre distance from the COM, and whether the body is one sphere
+  // centred at its COM (the fast path: no rotation of members).
+  std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
+  std::vector<Vec3> body_inertia_;
+  std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
+
   // World-space spheres.
   std::vector<Vec3> sphere_position_;
   std::vector<double> sphere_radius_;
   std::vector<int> sphere_body_;
+  std::vector<int> sphere_material_;
+  double min_sphere_radius_ = std::numeric_limits<double>::infinity();
 
   // Neighbour lists, sorted by key, with tangential history.
-  std::vector<PairSlot> sphere_pairs_, wall_pairs_;
+  PairList sphere_pairs_, wall_pairs_;
+  // Per body, its sphere-pair entries ((pair << 1) | 1 if the body is the pair's b side) and
+  // its wall-pair entries, each in ascending pair order (CSR): the fixed summation order.
+  std::vector<int> body_pair_first_, body_pair_entry_, body_wall_first_, body_wall_entry_;
+  StageTimes stage_times_;
   std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
   std::unique_ptr<BroadPhase> broadphase_;
   std::vector<Aabb> boxes_;
