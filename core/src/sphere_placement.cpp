@@ -531,8 +531,9 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
   // voxel index * 6 + direction (2 axis + 1 for the positive side).
   const GridSymmetry sym(g);
   const std::size_t ng = sym.order();
-  std::vector<std::size_t> image;
+  std::vector<std::uint32_t> image;  // 4 bytes: up to 48 entries per face
   if (ng > 1) {
+    if (nf > std::numeric_limits<std::uint32_t>::max()) fail("too many boundary faces (", nf, ")");
     auto face_key = [&](const Vec3& p, const Vec3& nrm, int vox[3]) {
       int axis = 0;
       for (int a = 1; a < 3; ++a)
@@ -559,7 +560,7 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
         const std::size_t k = face_key(c, sym.vector(n, surf.normals[f]), w);
         const auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(k, std::size_t{0}));
         if (it == keys.end() || it->first != k) fail("boundary face without its mirror image on a symmetric grid");
-        image[f * ng + n] = it->second;
+        image[f * ng + n] = static_cast<std::uint32_t>(it->second);
       }
     }
   }
