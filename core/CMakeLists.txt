@@ -22,6 +22,15 @@ target_include_directories(clumpdem_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(clumpdem_core PUBLIC Eigen3::Eigen)
 target_compile_options(clumpdem_core PRIVATE -Wall -Wextra)
+# Calls between the engine's own functions may be inlined even in a shared object (-fPIC).
+target_compile_options(clumpdem_core PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+# OpenMP for World::threads (optional: without it the engine runs one thread).
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(clumpdem_core PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(clumpdem_core PRIVATE CLUMPDEM_OPENMP)
+endif()
+set(CLUMPDEM_WITH_OPENMP ${OpenMP_CXX_FOUND} CACHE INTERNAL "OpenMP found for the core")
 
 install(TARGETS clumpdem_core EXPORT clumpdemTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -13,7 +13,9 @@ add_executable(test_core
   test_grid_broadphase.cpp)
 target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
-gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+# Passive OpenMP waiting: under ctest -j the threads tests share the cores with other tests,
+# and spinning threads would slow every test down (results do not depend on it).
+gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # Geometry suites (issue 3), one executable each; every .cpp in the folder is part of it.
 foreach(suite mass mesh placement)
