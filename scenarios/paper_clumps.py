@@ -104,7 +104,7 @@ def placement(template: cd.Template, start, turn: np.ndarray | None = None):
 def build_world(template_a: cd.Template, template_b: cd.Template, *,
                 tangential_damping_ratio: float | None = None, friction: float = 0.5,
                 restitution: float = 0.9, dt: float = 1e-5, turn_a=None, turn_b=None,
-                broadphase: str = "bullet", body_pair_damping: bool | None = None,
+                broadphase: str = "grid", body_pair_damping: bool | None = None,
                 filter_buried_contacts: bool | None = None) -> cd.World:
     """The paper's scene with body 0 = template_a at x = -1 and body 1 = template_b at x = +1.
 

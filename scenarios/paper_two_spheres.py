@@ -24,7 +24,7 @@ RADIUS = 0.03
 
 
 def build_world(friction: float = 0.5, restitution: float = 0.9, dt: float = 1e-5,
-                broadphase: str = "bullet") -> cd.World:
+                broadphase: str = "grid") -> cd.World:
     """The paper's scene, ready to run."""
     soft = cd.Material(young_modulus=1e5, poisson_ratio=0.3, density=500.0, name="soft")
     steel = cd.Material(young_modulus=1e11, poisson_ratio=0.3, density=7800.0, name="steel")

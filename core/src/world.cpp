@@ -12,6 +12,7 @@
 
 #include "clumpdem/contact_law.hpp"
 #include "clumpdem/error.hpp"
+#include "clumpdem/grid_broadphase.hpp"
 
 namespace clumpdem {
 
@@ -68,7 +69,7 @@ void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<std::u
 }
 }  // namespace
 
-World::World(const Vec3& gravity) : gravity_(gravity), broadphase_(std::make_unique<BruteForceBroadPhase>()) {
+World::World(const Vec3& gravity) : gravity_(gravity), broadphase_(std::make_unique<GridBroadPhase>()) {
   if (!gravity.allFinite()) fail("gravity must be finite (got ", fmt(gravity), ")");
 }
 

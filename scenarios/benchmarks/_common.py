@@ -46,7 +46,7 @@ def parse_args(description: str, nx: int, nz: int, steps: int = 10000) -> argpar
     ap.add_argument("--nx", type=int, default=nx, help=f"lattice sites along x and y (default {nx})")
     ap.add_argument("--nz", type=int, default=nz, help=f"lattice layers (default {nz})")
     ap.add_argument("--steps", type=int, default=steps, help=f"timed steps (default {steps})")
-    ap.add_argument("--broadphase", default="bullet")
+    ap.add_argument("--broadphase", default="grid")
     ap.add_argument("--threads", type=int, default=None,
                     help="OpenMP threads (sets OMP_NUM_THREADS; default: the environment's)")
     return ap.parse_args()
@@ -57,7 +57,7 @@ def glass(cd):
     return cd.Material(young_modulus=1e7, poisson_ratio=0.3, density=2500.0, name="glass")
 
 
-def new_world(cd, mat, length: float, broadphase: str = "bullet"):
+def new_world(cd, mat, length: float, broadphase: str = "grid"):
     """World with gravity -9.81 z, floor z = 0 and four side walls at x, y = 0 and length; open top."""
     world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
     world.set_interaction(mat, mat, restitution=0.5, friction=0.5)

@@ -43,7 +43,7 @@ def clump_template(mat) -> cd.Template:
     return t
 
 
-def build(nx: int, nz: int, seed: int = 1, broadphase: str = "bullet") -> cd.World:
+def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World:
     mat = _common.glass(cd)
     world = _common.new_world(cd, mat, nx * SPACING, broadphase)
     clump = clump_template(mat)

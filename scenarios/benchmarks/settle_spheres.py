@@ -25,7 +25,7 @@ SPACING = 2.2e-3
 RADIUS = _common.RADIUS
 
 
-def build(nx: int, nz: int, seed: int = 1, broadphase: str = "bullet") -> cd.World:
+def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World:
     mat = _common.glass(cd)
     world = _common.new_world(cd, mat, nx * SPACING, broadphase)
     ball = cd.Template.sphere(radius=RADIUS, material=mat)

@@ -19,9 +19,9 @@ __version__ = "0.1.0"
 class World(_World):
     """The simulation world. See ``docs/python-api.md``.
 
-    ``World(gravity=(0, 0, -9.81), broadphase="bullet")``; broadphase is one of
-    ``"bullet"`` (Bullet's btDbvtBroadphase), ``"bullet_sap"``, ``"grid"`` (the core's
-    uniform grid), ``"ode"`` (ODE's hash space), ``"ode_sap"`` or ``"brute_force"``; all give
+    ``World(gravity=(0, 0, -9.81), broadphase="grid", threads=1)``; broadphase is one of
+    ``"grid"`` (the core's uniform grid, the default and the fastest), ``"bullet"`` (Bullet's
+    btDbvtBroadphase), ``"bullet_sap"``, ``"ode"`` (ODE's hash space), ``"ode_sap"`` or ``"brute_force"``; all give
     the same pairs, so the same trajectory (``docs/python-api.md``, "Broadphase names").
     """
 

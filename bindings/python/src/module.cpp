@@ -341,7 +341,7 @@ PYBIND11_MODULE(_core, m) {
              w->threads = threads;
              return w;
            }),
-           py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "bullet",
+           py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "grid",
            py::arg("threads") = 1)
       .def_readwrite("threads", &World::threads, "threads used by step() (OpenMP); results do not depend on it")
       .def_property_readonly_static("has_openmp", [](py::object) { return World::has_openmp(); })

@@ -58,7 +58,8 @@ class World {
                const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
   // A constant external force (N) and torque (N m), world frame, on one body.
   void set_external_load(int body, const Vec3& force, const Vec3& torque);
-  // Replaces the broadphase (the default is the core's brute force until a plugin is set).
+  // Replaces the broadphase. The default is the core's uniform grid (GridBroadPhase), the
+  // fastest of the back ends measured (docs/performance.md "Broadphase back ends").
   void set_broadphase(std::unique_ptr<BroadPhase> broadphase);
   const BroadPhase& broadphase() const { return *broadphase_; }
 
