@@ -31,19 +31,27 @@ Vec3 angular_velocity_of(const Quat& q, const Vec3& l, const Vec3& inertia) {
   return r * (r.transpose() * l).cwiseQuotient(inertia);
 }
 
+// q / |q| for |q| near 1. With e = |q|^2 - 1 below 1e-6 (any step with |w| h < 2e-3),
+// 1 / sqrt(1 + e) = 1 - e/2 + 3 e^2 / 8 - 5 e^3 / 16 ..., so the first three terms are exact
+// to 3e-19, below the rounding of a double: two multiply-adds replace a square root and a
+// division, which dominate the per-body cost of turning bodies. Larger e: the exact form.
+inline Quat normalized(const Quat& q) {
+  const double e = q.squaredNorm() - 1.0;
+  if (std::abs(e) < 1e-6) return q * (1.0 - e * (0.5 - 0.375 * e));
+  return q * (1.0 / std::sqrt(1.0 + e));
+}
+
 // q + 1/2 q (0, w~) h, normalised: one sub-step of the quaternion leapfrog.
-Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_body, double h) {
+inline Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_body, double h) {
   const Quat dq = 0.5 * quat_mul(q_rate_at, Quat(0.0, w_body[0], w_body[1], w_body[2]));
-  const Quat out = q + dq * h;
-  return out * (1.0 / out.norm());
+  return normalized(q + dq * h);
 }
 
 // The same sub-step for an isotropic body, whose world angular velocity is L / I:
 // q + 1/2 (0, w) q h, normalised (q (0, w~) = (0, R w~) q, so it equals advance_quat).
-Quat advance_quat_world(const Quat& q, const Quat& q_rate_at, const Vec3& w, double h) {
+inline Quat advance_quat_world(const Quat& q, const Quat& q_rate_at, const Vec3& w, double h) {
   const Quat dq = 0.5 * quat_mul(Quat(0.0, w[0], w[1], w[2]), q_rate_at);
-  const Quat out = q + dq * h;
-  return out * (1.0 / out.norm());
+  return normalized(q + dq * h);
 }
 
 using Clock = std::chrono::steady_clock;

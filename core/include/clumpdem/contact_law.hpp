@@ -59,6 +59,9 @@ struct ContactOutput {
 // and when capped the force points along the uncapped trial force, which opposes the slip.
 // Inline: it is the engine's innermost loop. sqrt(R* d) is formed once; the magnitude of xi
 // is kept by one scale factor sqrt(|xi|^2 / |xi_projected|^2).
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
 inline ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
   const Vec3& n = in.normal;
   const double d = in.overlap;
