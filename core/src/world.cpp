@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #ifdef CLUMPDEM_OPENMP
@@ -52,6 +53,19 @@ inline Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_bod
 inline Quat advance_quat_world(const Quat& q, const Quat& q_rate_at, const Vec3& w, double h) {
   const Quat dq = 0.5 * quat_mul(Quat(0.0, w[0], w[1], w[2]), q_rate_at);
   return normalized(q + dq * h);
+}
+
+// Whether any component of a or b is non-zero (+0 and -0 count as zero): the bit patterns
+// OR-ed together, sign bits dropped; no floating-point compares.
+inline bool any_nonzero(const Vec3& a, const Vec3& b) {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    std::uint64_t x, y;
+    std::memcpy(&x, &a[k], sizeof x);
+    std::memcpy(&y, &b[k], sizeof y);
+    bits |= x | y;
+  }
+  return (bits & 0x7fffffffffffffffull) != 0;
 }
 
 using Clock = std::chrono::steady_clock;
@@ -376,6 +390,13 @@ void World::prepare() {
 // kParallelMin items, where a parallel region costs more than it saves. The partition never
 // changes a result (every item is computed by the same code), so this is for speed only.
 constexpr long kParallelMin = 1024;
+// The per-body stages are inlined into the step's loops (one pass per body, values kept in
+// registers between them); they are private and used in this file only.
+#if defined(__GNUC__)
+#define CLUMPDEM_BODY_STAGE __attribute__((always_inline)) inline
+#else
+#define CLUMPDEM_BODY_STAGE inline
+#endif
 #ifdef CLUMPDEM_OPENMP
 #define CLUMPDEM_PRAGMA(x) _Pragma(#x)
 #define CLUMPDEM_PARALLEL_FOR(count) \
@@ -393,7 +414,7 @@ constexpr long kParallelMin = 1024;
 // docs/method.md "Integrator") of one body with the forces at t, the velocities the contact
 // law sees at t + h, the member spheres, and the body's squared displacement since the last
 // rebuild (an upper bound for any member centre, see displacement_since_rebuild).
-double World::kick_drift(int b, double h) {
+CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
   const double hh = 0.5 * h;
   const Vec3 accel = force_[b] * body_inv_mass_[b] + gravity_;
   const Vec3 v = velocity_[b] + accel * hh;
@@ -410,9 +431,7 @@ double World::kick_drift(int b, double h) {
     // w = L / I in the world frame: no rotation matrices. A body that does not turn
     // (L(t) = L(t + h/2) = 0) keeps its quaternion as it is.
     const double inv_i = body_inv_inertia_[b];
-    const bool turning = l_now[0] != 0.0 || l_now[1] != 0.0 || l_now[2] != 0.0 || l_half[0] != 0.0 ||
-                         l_half[1] != 0.0 || l_half[2] != 0.0;
-    if (turning) {
+    if (any_nonzero(l_now, l_half)) {
       const Quat q = orientation_[b];
       const Quat q_half = advance_quat_world(q, q, l_now * inv_i, hh);
       orientation_[b] = advance_quat_world(q, q_half, l_half * inv_i, h);
@@ -439,7 +458,7 @@ double World::kick_drift(int b, double h) {
 }
 
 // Force and torque at t + h, then the second half kick: v(t + h), L(t + h), w(t + h).
-void World::accumulate_kick(int b, double h) {
+CLUMPDEM_BODY_STAGE void World::accumulate_kick(int b, double h) {
   accumulate(b);
   velocity_[b] += (force_[b] * body_inv_mass_[b] + gravity_) * (0.5 * h);
   const Vec3 l = angular_momentum_[b] + torque_[b] * (0.5 * h);
@@ -566,7 +585,7 @@ void World::write_due_frames() {
 // ---------------------------------------------------------------------------------------------
 
 // Member sphere centres of one body from its pose.
-void World::update_spheres(int b) {
+CLUMPDEM_BODY_STAGE void World::update_spheres(int b) {
   const int first = body_first_sphere_[b];
   if (body_plain_sphere_[b]) {
     sphere_position_[first] = position_[b];
@@ -580,7 +599,7 @@ void World::update_spheres(int b) {
 // An upper bound of how far any member centre of the body has moved since the last rebuild:
 // |x - x0| + 2 r_c |vec(q q0^-1)|, r_c the largest member-centre distance from the COM (the
 // chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| = sin(theta / 2)).
-double World::displacement_since_rebuild(int b) const {
+CLUMPDEM_BODY_STAGE double World::displacement_since_rebuild(int b) const {
   const double shift = (position_[b] - rebuild_position_[b]).norm();
   if (body_center_radius_[b] == 0.0) return shift;
   const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
@@ -889,7 +908,7 @@ void World::evaluate_contacts() {
 
 // Force and torque of one body: external load plus its touching pairs, in ascending pair
 // order (sphere pairs, then walls): the same sums whatever the number of threads.
-void World::accumulate(int b) {
+CLUMPDEM_BODY_STAGE void World::accumulate(int b) {
   Vec3 f = Vec3::Zero(), t = Vec3::Zero();
   if (external_loads_) {
     f = external_force_[b];
