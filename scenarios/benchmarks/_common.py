@@ -72,11 +72,17 @@ def new_world(cd, mat, length: float, broadphase: str = "grid"):
 def finish_setup(world) -> None:
     world.dt = DT
     world.skin = SKIN
+    # The engine runs one thread unless told: --threads K (OMP_NUM_THREADS) sets world.threads.
+    threads = os.environ.get("OMP_NUM_THREADS")
+    if threads is not None and hasattr(world, "threads"):
+        world.threads = int(threads)
 
 
 def timed_loop(world, steps: int) -> float:
     """One untimed step (first neighbour build and forces), then the timed loop; returns seconds."""
     world.step(1)
+    if hasattr(world, "reset_stage_times"):
+        world.reset_stage_times()
     start = time.perf_counter()
     world.step(steps)
     return time.perf_counter() - start
@@ -103,3 +109,7 @@ def report(case: str, world, steps: int, loop: float, rss0: int, clumps: bool = 
     print(f"peak_rss_bytes={rss} per_sphere={rss / n:.0f} world_per_sphere={(rss - rss0) / n:.0f}")
     print(f"contacts_per_sphere={2 * sphere_contacts / n:.3f} neighbor_rebuilds={world.neighbor_rebuilds} "
           f"ke={world.kinetic_energy():.4g} J")
+    # Where the loop's time went (World.stage_times, docs/python-api.md), s.
+    stages = getattr(world, "stage_times", None)
+    if stages is not None:
+        print(" ".join(f"stage_{k}_s={v:.3f}" for k, v in stages.items() if k != "steps"))

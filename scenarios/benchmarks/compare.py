@@ -229,6 +229,8 @@ def main() -> int:
             cmd, inp = command(code, args, case_dir)
             env = os.environ.copy()
             env["OMP_NUM_THREADS"] = str(args.threads if code == "clumpdem" else 1)
+            # NumPy's BLAS threads (the clumpdem scripts import NumPy) never compete for the cores.
+            env.setdefault("OPENBLAS_NUM_THREADS", "1")
             workdir = os.path.join(tmp_root, f"{code}_{rep}")
             os.makedirs(workdir)
             if inp is not None:
