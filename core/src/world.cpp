@@ -268,12 +268,13 @@ void World::set_broadphase(std::unique_ptr<BroadPhase> broadphase) {
 // Every material pair that can meet (body-body, body-wall) must have an interaction.
 void World::check_scene() {
   const int nm = static_cast<int>(materials_.size());
-  pair_table_.assign(static_cast<std::size_t>(nm) * nm, PairParams{0, 0, 0, 0, 0, false, false});
+  pair_table_.assign(static_cast<std::size_t>(nm) * nm, PairParams{0, 0, 0, 0, 0, 0, false, false});
   for (const auto& [key, it] : interactions_) {
     const Material& a = materials_[key.first];
     const Material& b = materials_[key.second];
-    const PairParams p{effective_young_modulus(a, b), effective_shear_modulus(a, b), it.damping_ratio,
-                       it.tangential_damping_ratio, it.friction, it.clamp_normal_force, true};
+    const double e_star = effective_young_modulus(a, b), g_star = effective_shear_modulus(a, b);
+    const PairParams p{e_star, g_star, it.damping_ratio, it.tangential_damping_ratio, it.friction,
+                       e_star > 0.0 ? std::sqrt(4.0 * g_star / e_star) : 0.0, it.clamp_normal_force, true};
     pair_table_[key.first * nm + key.second] = p;
     pair_table_[key.second * nm + key.first] = p;
   }
@@ -867,12 +868,13 @@ void World::evaluate_contacts() {
     const int i = key_first(key), j = key_second(key);
     const int a = sphere_body_[i], b = sphere_body_[j];
     const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
-    const double ma = body_mass(a), mb = body_mass(b);
+    const double m_star = 1.0 / (body_inv_mass_[a] + body_inv_mass_[b]);  // ma mb / (ma + mb)
     const double r_star = sphere_r_star(key);
     const PairParams& pp = pair_params(sphere_material_[i], sphere_material_[j]);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
-    const ContactInput ci{pp.e_star, pp.g_star, r_star, ma * mb / (ma + mb), pp.zeta_n * share, pp.zeta_t * share,
-                          pp.friction, pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h};
+    const ContactInput ci{pp.e_star, pp.g_star, r_star, m_star, pp.zeta_n * share, pp.zeta_t * share, pp.friction,
+                          pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h,
+                          pp.tangential_root_ratio};
     sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
     sp.point[k] = p;
     sp.touching[k] = 1;
@@ -899,7 +901,8 @@ void World::evaluate_contacts() {
     const PairParams& pp = pair_params(sphere_material_[s], wall.material);
     const double share = damping_share(group_of_wall(key), sphere_radius_[s], overlap);
     const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
-                          pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h};
+                          pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h,
+                          pp.tangential_root_ratio};
     wp.force[k] = evaluate_contact(ci, wp.xi[k]).force;
     wp.point[k] = p;
     wp.touching[k] = 1;

@@ -43,6 +43,8 @@ struct ContactInput {
   Vec3 normal;          // unit normal from i to j
   Vec3 velocity;        // velocity of j's surface relative to i's at the contact point, m/s
   double dt;            // time step, s
+  // sqrt(4 G* / E*) = sqrt(S_t / S_n), when the caller has it precomputed (> 0); else formed here.
+  double tangential_root_ratio = 0.0;
 };
 
 // Output of one contact evaluation.
@@ -71,7 +73,8 @@ inline ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
   const double vn = in.velocity.dot(n);
   const double root_rd = std::sqrt(in.r_star * d);
   const double s_n = 2.0 * in.e_star * root_rd;
-  double fn = (2.0 / 3.0) * s_n * d - 2.0 * in.zeta_n * std::sqrt(in.m_star * s_n) * vn;
+  const double root_ms_n = std::sqrt(in.m_star * s_n);
+  double fn = (2.0 / 3.0) * s_n * d - 2.0 * in.zeta_n * root_ms_n * vn;
   if (in.clamp_normal_force && fn < 0.0) fn = 0.0;
 
   // Tangential history: rotate into the current tangent plane, keeping its magnitude.
@@ -88,7 +91,10 @@ inline ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
 
   // Mindlin spring plus dashpot: F_t = -S_t xi - eta_t v_t, S_t = 8 G* sqrt(R* d).
   const double s_t = 8.0 * in.g_star * root_rd;
-  Vec3 ft = -s_t * xi - (2.0 * in.zeta_t * std::sqrt(in.m_star * s_t)) * vt;
+  // sqrt(m* S_t) = sqrt(S_t / S_n) sqrt(m* S_n): one square root less when the ratio is given.
+  const double root_ms_t =
+      in.tangential_root_ratio > 0.0 ? in.tangential_root_ratio * root_ms_n : std::sqrt(in.m_star * s_t);
+  Vec3 ft = -s_t * xi - (2.0 * in.zeta_t * root_ms_t) * vt;
 
   // Coulomb cap on the total tangential force; when sliding, the spring alone carries the
   // capped force so that the next step's trial force still opposes the slip.

@@ -165,6 +165,7 @@ class World {
   };
   struct PairParams {
     double e_star, g_star, zeta_n, zeta_t, friction;
+    double tangential_root_ratio;  // sqrt(4 G* / E*)
     bool clamp;
     bool set;  // an interaction was given for this pair
   };
