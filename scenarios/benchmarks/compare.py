@@ -25,6 +25,12 @@ without mpirun; R > 1 runs ``mpirun --allow-run-as-root -np R``, YADE gets ``-jR
 installed are skipped with a note), ``--shared PATH`` (the benchmark inputs; default
 ROOT/../shared/benchmarks), ``--json PATH`` (every run and the summary), ``--timeout`` (s per run).
 
+clumpdem runs twice per rep: the Python script (``clumpdem``) and, when built (``make build``
+builds it), the C++ driver ``build/benchmarks/clumpdem_settle`` (``clumpdem_cpp``: the same
+case through the C++ API, no Python in the process, so its peak RSS is the engine's plus a
+bare C++ process; ``--no-cpp`` skips it). The ratio column is the Python script's figure over
+each other row's.
+
 Figures: sphere-steps/s = N x steps / loop seconds with each code's own loop timer, setup
 excluded: LIGGGHTS and LAMMPS "Loop time of X on P procs for S steps with N atoms" (the last
 such line: LIGGGHTS's clump input inserts in an untimed 1-step run first), YADE's RESULT line,
@@ -62,6 +68,8 @@ PEERS = ("liggghts", "lammps", "yade")
 EXECUTABLES = {"liggghts": "liggghts", "lammps": "lmp", "yade": "yade"}
 LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 KV_RE = re.compile(r"([A-Za-z_]+)=([^\s]+)")
+# The same cases through the C++ API (benchmarks/settle.cpp), when built: no Python in the process.
+CPP_DRIVER = os.path.join(ROOT, "build", "benchmarks", "clumpdem_settle")
 
 
 def run_child(cmd: list[str], cwd: str, env: dict, log_path: str, timeout: float) -> dict:
@@ -151,6 +159,9 @@ def command(code: str, args, case_dir: str) -> tuple[list[str], str | None]:
     if code == "clumpdem":
         return ([args.python, os.path.join(HERE, f"{args.case}.py"), "--nz", nz, "--steps", steps,
                  "--threads", str(args.threads)], None)
+    if code == "clumpdem_cpp":
+        return ([CPP_DRIVER, args.case.split("_")[1], "--nz", nz, "--steps", steps, "--threads", str(args.threads)],
+                None)
     if code == "yade":
         return ["yade", "-n", "-x", f"-j{ranks}", "settle.py", nz, steps], os.path.join(case_dir, "yade", "settle.py")
     exe = EXECUTABLES[code]
@@ -196,12 +207,16 @@ def main() -> int:
     ap.add_argument("--json", default=None, help="write every run and the summary here")
     ap.add_argument("--timeout", type=float, default=1800.0, help="seconds per run")
     ap.add_argument("--keep", action="store_true", help="keep the peers' temporary directories")
+    ap.add_argument("--no-cpp", dest="cpp", action="store_false",
+                    help="skip the C++ driver build/benchmarks/clumpdem_settle (run by default when built)")
     args = ap.parse_args()
     if args.nz is None:
         args.nz = 10 if args.case == "settle_spheres" else 5
     case_dir = os.path.abspath(os.path.join(args.shared, args.case))
 
     codes = ["clumpdem"]
+    if args.cpp and os.access(CPP_DRIVER, os.X_OK):
+        codes.append("clumpdem_cpp")
     requested = [] if args.peers.strip().lower() in ("", "none") else [p.strip().lower() for p in args.peers.split(",")]
     skipped = {}
     for peer in requested:
@@ -228,7 +243,7 @@ def main() -> int:
         for code in codes:
             cmd, inp = command(code, args, case_dir)
             env = os.environ.copy()
-            env["OMP_NUM_THREADS"] = str(args.threads if code == "clumpdem" else 1)
+            env["OMP_NUM_THREADS"] = str(args.threads if code.startswith("clumpdem") else 1)
             # NumPy's BLAS threads (the clumpdem scripts import NumPy) never compete for the cores.
             env.setdefault("OPENBLAS_NUM_THREADS", "1")
             workdir = os.path.join(tmp_root, f"{code}_{rep}")
@@ -242,16 +257,17 @@ def main() -> int:
             try:
                 if res["rc"] != 0:
                     raise ValueError(f"exit code {res['rc']}" + (" (timed out)" if res["timed_out"] else ""))
-                parser = {"clumpdem": parse_clumpdem, "yade": parse_yade}.get(code, parse_lammps_like)
+                parser = {"clumpdem": parse_clumpdem, "clumpdem_cpp": parse_clumpdem,
+                          "yade": parse_yade}.get(code, parse_lammps_like)
                 record.update(parser(res["output"]))
-                print(f"rep {rep} {code:9s} {record['sphere_steps_per_s']:.4g} sphere-steps/s"
+                print(f"rep {rep} {code:12s} {record['sphere_steps_per_s']:.4g} sphere-steps/s"
                       f"  loop {record['loop_s']:.2f} s  process {res['process_wall_s']:.1f} s"
                       f"  peak RSS {res['peak_rss_bytes'] / 2**20:.1f} MiB"
                       f" ({res['peak_rss_bytes'] / record['n_spheres']:.0f} B/sphere)", flush=True)
             except ValueError as err:
                 record["error"] = str(err)
                 tail = "\n".join(res["output"].splitlines()[-15:])
-                print(f"rep {rep} {code:9s} FAILED: {err}\n{tail}", flush=True)
+                print(f"rep {rep} {code:12s} FAILED: {err}\n{tail}", flush=True)
             runs[code].append(record)
     if not args.keep:
         shutil.rmtree(tmp_root, ignore_errors=True)
@@ -269,17 +285,17 @@ def main() -> int:
     n = next((s["n_spheres"] for s in summary.values() if s.get("n_spheres")), None)
     print(f"\n{args.case}, {n} spheres, {args.steps} steps, median of {args.reps} (range); "
           f"clumpdem threads={args.threads}, peer ranks={args.peer_ranks}")
-    print(f"{'code':9s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
+    print(f"{'code':12s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
           f"{'contacts/sph':>12s} {'ke J':>10s} {'rebuilds':>8s} {'clumpdem/code':>13s}")
     for c in codes:
         s = summary[c]
         if not s.get("ok_runs"):
-            print(f"{c:9s} {'failed':>14s}")
+            print(f"{c:12s} {'failed':>14s}")
             continue
         ratio = "-" if c == "clumpdem" else fmt(s.get("clumpdem_ratio"), ".2f")
         paired = "-" if c == "clumpdem" else fmt(s.get("paired_ratio_median"), ".2f")
         span = f"({s['min']:.3g} - {s['max']:.3g})"
-        print(f"{c:9s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
+        print(f"{c:12s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
               f"{fmt(s.get('contacts_per_sphere'), '.3f'):>12s} {fmt(s.get('ke'), '.4g'):>10s} "
               f"{fmt(s.get('neighbor_rebuilds'), '.0f'):>8s} {ratio:>13s} {paired:>6s}")
     if args.json:

@@ -88,3 +88,46 @@ def test_clump_on_clump():
     assert head_on(t, 0.9, False) < 0.7
     assert abs(head_on(t, 0.5, True) - 0.5) < 2e-3
     assert abs(head_on(t, 0.9, True) - 0.9) < 2e-3
+
+
+def bounce_with_time(t, e, body_pair_damping, v=1.0):
+    """As bounce(), also returning the contact duration (s, to one step of 1e-5 s)."""
+    w = cd.World(gravity=(0, 0, 0))
+    w.set_interaction(SOFT, STEEL, restitution=e, friction=0.0)
+    w.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=STEEL)
+    lowest = float(np.max(t.sphere_radii - t.sphere_centers[:, 2]))
+    w.add_body(t, position=(0, 0, lowest + 1e-4), velocity=(0, 0, -v))
+    w.body_pair_damping = body_pair_damping
+    w.dt = 1e-5
+    touching_steps, touched = 0, False
+    for _ in range(200000):
+        w.step(1)
+        n = len(w.contacts()["body"])
+        if n:
+            touched = True
+            touching_steps += 1
+        elif touched:
+            return w.body_velocity[0, 2] / v, touching_steps * w.dt
+    raise AssertionError("no rebound")
+
+
+def test_restitution_and_contact_time_reported():
+    # One sphere and P(12, 30), a clump of 888 small spheres filling the same sphere, on the
+    # floor at 1 m/s, e = 0.9: restitution and contact time printed; the sphere's contact time
+    # is Hertz's closed form t_c = 2.868 (m^2 / (R E*^2 v))^(1/5) within 3 % (the dashpot
+    # lengthens it slightly); the clump, many contacts in parallel, is stiffer: shorter.
+    ball = cd.Template.sphere(radius=0.03, material=SOFT)
+    clump = cd.Template.sphere_clump(radius=0.03, material=SOFT, dim=12, sparsity=30, mass_from="union",
+                                     mass_accuracy=7)
+    e_star = 1.0 / ((1 - 0.3 ** 2) / 1e5 + (1 - 0.3 ** 2) / 1e11)
+    t_hertz = 2.868 * (ball.mass ** 2 / (0.03 * e_star ** 2 * 1.0)) ** 0.2
+    results = {}
+    for name, t in (("sphere", ball), ("P(12,30)", clump)):
+        for pair in (False, True):
+            results[name, pair] = bounce_with_time(t, 0.9, pair)
+            print(f"[measured] {name} body_pair_damping={pair}: e = {results[name, pair][0]:.4f}, "
+                  f"contact time = {results[name, pair][1] * 1e3:.2f} ms (Hertz, sphere: {t_hertz * 1e3:.2f} ms)")
+    assert results["sphere", False][1] == pytest.approx(t_hertz, rel=0.03)
+    assert results["sphere", False] == results["sphere", True]
+    assert results["P(12,30)", True][0] == pytest.approx(0.9, abs=2e-3)
+    assert 0.2 * t_hertz < results["P(12,30)", True][1] < t_hertz
