@@ -32,15 +32,18 @@ Vec3 angular_velocity_of(const Quat& q, const Vec3& l, const Vec3& inertia) {
   return r * (r.transpose() * l).cwiseQuotient(inertia);
 }
 
-// q / |q| for |q| near 1. With e = |q|^2 - 1 below 1e-6 (any step with |w| h < 2e-3),
-// 1 / sqrt(1 + e) = 1 - e/2 + 3 e^2 / 8 - 5 e^3 / 16 ..., so the first three terms are exact
-// to 3e-19, below the rounding of a double: two multiply-adds replace a square root and a
-// division, which dominate the per-body cost of turning bodies. Larger e: the exact form.
-inline Quat normalized(const Quat& q) {
-  const double e = q.squaredNorm() - 1.0;
-  if (std::abs(e) < 1e-6) return q * (1.0 - e * (0.5 - 0.375 * e));
-  return q * (1.0 / std::sqrt(1.0 + e));
+// 1 / sqrt(x) for x near 1, as used to normalise quaternions (x = |q|^2). With e = x - 1 below
+// 1e-6 (any step with |w| h < 2e-3), 1 / sqrt(1 + e) = 1 - e/2 + 3 e^2 / 8 - 5 e^3 / 16 ...,
+// so the first three terms are exact to 3e-19, below the rounding of a double: two
+// multiply-adds replace a square root and a division, which dominate the per-body cost of
+// turning bodies. Larger e: the exact form.
+inline double inverse_sqrt_near_one(double x) {
+  const double e = x - 1.0;
+  if (std::abs(e) < 1e-6) return 1.0 - e * (0.5 - 0.375 * e);
+  return 1.0 / std::sqrt(x);
 }
+
+inline Quat normalized(const Quat& q) { return q * inverse_sqrt_near_one(q.squaredNorm()); }
 
 // q + 1/2 q (0, w~) h, normalised: one sub-step of the quaternion leapfrog.
 inline Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_body, double h) {
@@ -48,11 +51,18 @@ inline Quat advance_quat(const Quat& q, const Quat& q_rate_at, const Vec3& w_bod
   return normalized(q + dq * h);
 }
 
-// The same sub-step for an isotropic body, whose world angular velocity is L / I:
-// q + 1/2 (0, w) q h, normalised (q (0, w~) = (0, R w~) q, so it equals advance_quat).
-inline Quat advance_quat_world(const Quat& q, const Quat& q_rate_at, const Vec3& w, double h) {
-  const Quat dq = 0.5 * quat_mul(Quat(0.0, w[0], w[1], w[2]), q_rate_at);
-  return normalized(q + dq * h);
+// Both sub-steps of the leapfrog for an isotropic body, whose world angular velocity is
+// L / I (q (0, w~) = (0, R w~) q): with A = (0, w(t) h/4) and B = (0, w(t + h/2) h/2),
+//   q(t + h/2) = (1 + A) q / |(1 + A) q|,  q(t + h) = norm(q + B q(t + h/2)) = C q / (|C| |q|),
+//   C = 1 + B (1 + A) / |1 + A| = (1 - s b.a, s (b + b x a)),  s = 1 / sqrt(1 + |a|^2):
+// the same scheme, with C formed from the angular velocities alone, so that one quaternion
+// product and one normalisation depend on q.
+inline Quat leapfrog_isotropic(const Quat& q, const Vec3& w_now, const Vec3& w_half, double h) {
+  const Vec3 a = w_now * (0.25 * h), b = w_half * (0.5 * h);
+  const double s = inverse_sqrt_near_one(1.0 + a.squaredNorm());
+  const Vec3 cv = s * (b + b.cross(a));
+  const Quat c(1.0 - s * b.dot(a), cv[0], cv[1], cv[2]);
+  return quat_mul(c, q) * inverse_sqrt_near_one(c.squaredNorm() * q.squaredNorm());
 }
 
 // Whether any component of a or b is non-zero (+0 and -0 count as zero): the bit patterns
@@ -433,9 +443,7 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
     // (L(t) = L(t + h/2) = 0) keeps its quaternion as it is.
     const double inv_i = body_inv_inertia_[b];
     if (any_nonzero(l_now, l_half)) {
-      const Quat q = orientation_[b];
-      const Quat q_half = advance_quat_world(q, q, l_now * inv_i, hh);
-      orientation_[b] = advance_quat_world(q, q_half, l_half * inv_i, h);
+      orientation_[b] = leapfrog_isotropic(orientation_[b], l_now * inv_i, l_half * inv_i, h);
     }
     contact_angular_velocity_[b] = (l_half + torque * hh) * inv_i;
     if (body_plain_sphere_[b]) {

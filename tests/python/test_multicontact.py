@@ -10,31 +10,38 @@ SOFT = cd.Material(young_modulus=1e5, poisson_ratio=0.3, density=500.0, name="so
 STEEL = cd.Material(young_modulus=1e11, poisson_ratio=0.3, density=7800.0, name="steel")
 
 
-def run_until_apart(w, body_pair_damping):
-    """Steps (dt = 1e-5 s, at most 2 s) until the bodies have touched and parted again;
-    False if they never part."""
+def run_until_apart(w, body_pair_damping, chunk=10):
+    """Steps (dt = 1e-5 s, at most 2 s) in chunks of `chunk` until the bodies have touched and
+    parted again; the contact duration (s, to one chunk), or None if they never part."""
     w.body_pair_damping = body_pair_damping
     w.dt = 1e-5
-    touched = False
-    for _ in range(20000):
-        w.step(10)
-        n = len(w.contacts()["body"])
-        touched |= n > 0
-        if touched and n == 0:
-            return True
-    return False
+    touching_chunks = 0
+    for _ in range(200000 // chunk):
+        w.step(chunk)
+        if len(w.contacts()["body"]) > 0:
+            touching_chunks += 1
+        elif touching_chunks:
+            return touching_chunks * chunk * w.dt
+    return None
 
 
-def bounce(t, e, body_pair_damping, v=1.0):
-    """Normal impact on a steel floor without gravity or friction: rebound speed / impact speed."""
+def impact(t, e, body_pair_damping, v=1.0, chunk=10):
+    """Normal impact on a steel floor without gravity or friction: (rebound speed / impact
+    speed, contact duration in s)."""
     w = cd.World(gravity=(0, 0, 0))
     w.set_interaction(SOFT, STEEL, restitution=e, friction=0.0)
     w.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=STEEL)
     lowest = float(np.max(t.sphere_radii - t.sphere_centers[:, 2]))
     w.add_body(t, position=(0, 0, lowest + 1e-4), velocity=(0, 0, -v))
-    if not run_until_apart(w, body_pair_damping):
+    duration = run_until_apart(w, body_pair_damping, chunk)
+    if duration is None:
         raise AssertionError("no rebound")
-    return w.body_velocity[0, 2] / v
+    return w.body_velocity[0, 2] / v, duration
+
+
+def bounce(t, e, body_pair_damping, v=1.0):
+    """Rebound speed / impact speed of impact()."""
+    return impact(t, e, body_pair_damping, v)[0]
 
 
 def test_single_sphere_is_unchanged():
@@ -74,7 +81,7 @@ def head_on(t, e, body_pair_damping, v=1.0):
     w.set_interaction(SOFT, SOFT, restitution=e, friction=0.0)
     w.add_body(t, position=(-0.031, 0, 0), velocity=(v, 0, 0))
     w.add_body(t, position=(0.031, 0, 0), velocity=(-v, 0, 0))
-    if not run_until_apart(w, body_pair_damping):
+    if run_until_apart(w, body_pair_damping) is None:
         return 0.0
     return (w.body_velocity[1, 0] - w.body_velocity[0, 0]) / (2 * v)
 
@@ -90,27 +97,6 @@ def test_clump_on_clump():
     assert abs(head_on(t, 0.9, True) - 0.9) < 2e-3
 
 
-def bounce_with_time(t, e, body_pair_damping, v=1.0):
-    """As bounce(), also returning the contact duration (s, to one step of 1e-5 s)."""
-    w = cd.World(gravity=(0, 0, 0))
-    w.set_interaction(SOFT, STEEL, restitution=e, friction=0.0)
-    w.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=STEEL)
-    lowest = float(np.max(t.sphere_radii - t.sphere_centers[:, 2]))
-    w.add_body(t, position=(0, 0, lowest + 1e-4), velocity=(0, 0, -v))
-    w.body_pair_damping = body_pair_damping
-    w.dt = 1e-5
-    touching_steps, touched = 0, False
-    for _ in range(200000):
-        w.step(1)
-        n = len(w.contacts()["body"])
-        if n:
-            touched = True
-            touching_steps += 1
-        elif touched:
-            return w.body_velocity[0, 2] / v, touching_steps * w.dt
-    raise AssertionError("no rebound")
-
-
 def test_restitution_and_contact_time_reported():
     # One sphere and P(12, 30), a clump of 888 small spheres filling the same sphere, on the
     # floor at 1 m/s, e = 0.9: restitution and contact time printed; the sphere's contact time
@@ -124,7 +110,7 @@ def test_restitution_and_contact_time_reported():
     results = {}
     for name, t in (("sphere", ball), ("P(12,30)", clump)):
         for pair in (False, True):
-            results[name, pair] = bounce_with_time(t, 0.9, pair)
+            results[name, pair] = impact(t, 0.9, pair, chunk=1)
             print(f"[measured] {name} body_pair_damping={pair}: e = {results[name, pair][0]:.4f}, "
                   f"contact time = {results[name, pair][1] * 1e3:.2f} ms (Hertz, sphere: {t_hertz * 1e3:.2f} ms)")
     assert results["sphere", False][1] == pytest.approx(t_hertz, rel=0.03)
