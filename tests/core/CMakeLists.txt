@@ -10,6 +10,7 @@ add_executable(test_core
   test_bad_input.cpp
   test_conservation.cpp
   test_midphase.cpp
+  test_regression.cpp
   test_grid_broadphase.cpp)
 target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
