@@ -389,7 +389,9 @@ void World::prepare() {
     contact_velocity_ = velocity_;
     contact_angular_velocity_ = body_angular_velocity();
     for (int b = 0; b < n_bodies(); ++b) update_spheres(b);
-    if (needs_rebuild()) rebuild_neighbors();
+    double moved = 0.0;
+    for (int b = 0; b < n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(b));
+    if (rebuild_due(moved)) rebuild_neighbors();
     evaluate_contacts();
     for (int b = 0; b < n_bodies(); ++b) accumulate(b);
     forces_valid_ = true;
@@ -424,7 +426,7 @@ constexpr long kParallelMin = 1024;
 // 2015, section 2, after Fincham 1992, Mol. Simul. 8:165; arranged as velocity Verlet,
 // docs/method.md "Integrator") of one body with the forces at t, the velocities the contact
 // law sees at t + h, the member spheres, and the body's squared displacement since the last
-// rebuild (an upper bound for any member centre, see displacement_since_rebuild).
+// rebuild (an upper bound for any member centre, see squared_displacement_since_rebuild).
 CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
   const double hh = 0.5 * h;
   const Vec3 accel = force_[b] * body_inv_mass_[b] + gravity_;
@@ -449,7 +451,7 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
     if (body_plain_sphere_[b]) {
       // One sphere at the COM: its centre is the body position.
       sphere_position_[body_first_sphere_[b]] = x;
-      return (x - rebuild_position_[b]).squaredNorm();
+      return squared_displacement_since_rebuild(b);
     }
   } else {
     // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
@@ -462,8 +464,7 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
     contact_angular_velocity_[b] = angular_velocity_of(orientation_[b], l_half + torque * hh, inertia);
   }
   update_spheres(b);
-  const double moved = displacement_since_rebuild(b);
-  return moved * moved;
+  return squared_displacement_since_rebuild(b);
 }
 
 // Force and torque at t + h, then the second half kick: v(t + h), L(t + h), w(t + h).
@@ -510,8 +511,7 @@ void World::step(long n) {
   stage_times_.bodies += seconds_since(t0);
   for (long s = 0; s < n; ++s) {
     // Neighbour lists when some member may have moved half the skin, then forces at t + h.
-    if (!neighbors_valid_ || effective_skin() != built_skin_ || moved > 0.25 * built_skin_ * built_skin_)
-      rebuild_neighbors();
+    if (rebuild_due(moved)) rebuild_neighbors();
     t0 = Clock::now();
     evaluate_contacts();
     auto t1 = Clock::now();
@@ -524,19 +524,13 @@ void World::step(long n) {
         accumulate_kick(b, h);
         moved = std::max(moved, kick_drift(b, h));
       }
-      time_ += h;
-      ++steps_;
-      ++stage_times_.steps;
-      angular_velocity_valid_ = false;
+      finish_step(h);
       stage_times_.bodies += seconds_since(t1);
       continue;
     }
     CLUMPDEM_PARALLEL_FOR(nb)
     for (int b = 0; b < nb; ++b) accumulate_kick(b, h);
-    time_ += h;
-    ++steps_;
-    angular_velocity_valid_ = false;
-    ++stage_times_.steps;
+    finish_step(h);
     stage_times_.bodies += seconds_since(t1);
     if (!writers_.empty()) {
       t0 = Clock::now();
@@ -605,22 +599,30 @@ CLUMPDEM_BODY_STAGE void World::update_spheres(int b) {
   for (int k = 0; k < t.n_spheres(); ++k) sphere_position_[first + k] = position_[b] + r * t.sphere_centers()[k];
 }
 
-// An upper bound of how far any member centre of the body has moved since the last rebuild:
-// |x - x0| + 2 r_c |vec(q q0^-1)|, r_c the largest member-centre distance from the COM (the
-// chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| = sin(theta / 2)).
-CLUMPDEM_BODY_STAGE double World::displacement_since_rebuild(int b) const {
-  const double shift = (position_[b] - rebuild_position_[b]).norm();
-  if (body_center_radius_[b] == 0.0) return shift;
+// The square of an upper bound of how far any member centre of the body has moved since the
+// last rebuild: |x - x0| + 2 r_c |vec(q q0^-1)|, r_c the largest member-centre distance from
+// the COM (the chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| =
+// sin(theta / 2)); |x - x0|^2 when r_c = 0.
+CLUMPDEM_BODY_STAGE double World::squared_displacement_since_rebuild(int b) const {
+  if (body_center_radius_[b] == 0.0) return (position_[b] - rebuild_position_[b]).squaredNorm();
   const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
-  return shift + 2.0 * body_center_radius_[b] * dq.tail<3>().norm();
+  const double bound =
+      (position_[b] - rebuild_position_[b]).norm() + 2.0 * body_center_radius_[b] * dq.tail<3>().norm();
+  return bound * bound;
 }
 
-// A rebuild is due when some member centre may have moved half the skin since the last one.
-bool World::needs_rebuild() const {
-  if (!neighbors_valid_ || effective_skin() != built_skin_) return true;
-  for (int b = 0; b < n_bodies(); ++b)
-    if (displacement_since_rebuild(b) > 0.5 * built_skin_) return true;
-  return false;
+// A rebuild is due when the lists are stale or some member centre may have moved half the skin
+// (moved_sq: the largest squared displacement bound since the last rebuild).
+bool World::rebuild_due(double moved_sq) const {
+  return !neighbors_valid_ || effective_skin() != built_skin_ || moved_sq > 0.25 * built_skin_ * built_skin_;
+}
+
+// Time and step counters at the end of a step; w(t + h) is derived again when asked for.
+void World::finish_step(double h) {
+  time_ += h;
+  ++steps_;
+  ++stage_times_.steps;
+  angular_velocity_valid_ = false;
 }
 
 void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {

@@ -16,6 +16,8 @@ import resource
 import sys
 import time
 
+import numpy as np
+
 RADIUS = 1e-3
 SKIN = 2e-4   # as the peers' "neighbor 0.0002 bin"
 DT = 5e-6
@@ -67,6 +69,17 @@ def new_world(cd, mat, length: float, broadphase: str = "grid"):
     world.add_plane(point=(0, 0, 0), normal=(0, 1, 0), material=mat)
     world.add_plane(point=(0, length, 0), normal=(0, -1, 0), material=mat)
     return world
+
+
+def fill_lattice(world, template, nx: int, nz: int, spacing: float, seed: int) -> None:
+    """nx x nx x nz bodies of `template` at ((i, j, k) + 1/2) spacing, identity orientation,
+    velocity components uniform in [-0.01, 0.01] m/s (NumPy's default_rng(seed), x fastest)."""
+    rng = np.random.default_rng(seed)
+    for k in range(nz):
+        for j in range(nx):
+            for i in range(nx):
+                pos = ((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing)
+                world.add_body(template, position=pos, velocity=rng.uniform(-0.01, 0.01, 3))
 
 
 def finish_setup(world) -> None:

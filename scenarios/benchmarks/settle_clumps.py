@@ -47,12 +47,7 @@ def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World
     mat = _common.glass(cd)
     world = _common.new_world(cd, mat, nx * SPACING, broadphase)
     clump = clump_template(mat)
-    rng = np.random.default_rng(seed)
-    for k in range(nz):
-        for j in range(nx):
-            for i in range(nx):
-                pos = ((i + 0.5) * SPACING, (j + 0.5) * SPACING, (k + 0.5) * SPACING)
-                world.add_body(clump, position=pos, velocity=rng.uniform(-0.01, 0.01, 3))
+    _common.fill_lattice(world, clump, nx, nz, SPACING, seed)
     _common.finish_setup(world)
     return world
 

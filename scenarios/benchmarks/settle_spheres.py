@@ -14,8 +14,6 @@ Side by side with LIGGGHTS and LAMMPS: scenarios/benchmarks/compare.py --case se
 """
 from __future__ import annotations
 
-import numpy as np
-
 import _common
 
 _common.threads_from_argv()  # OMP_NUM_THREADS before the compiled module loads
@@ -29,12 +27,7 @@ def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World
     mat = _common.glass(cd)
     world = _common.new_world(cd, mat, nx * SPACING, broadphase)
     ball = cd.Template.sphere(radius=RADIUS, material=mat)
-    rng = np.random.default_rng(seed)
-    for k in range(nz):
-        for j in range(nx):
-            for i in range(nx):
-                pos = ((i + 0.5) * SPACING, (j + 0.5) * SPACING, (k + 0.5) * SPACING)
-                world.add_body(ball, position=pos, velocity=rng.uniform(-0.01, 0.01, 3))
+    _common.fill_lattice(world, ball, nx, nz, SPACING, seed)
     _common.finish_setup(world)
     return world
 

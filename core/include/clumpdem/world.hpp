@@ -176,8 +176,9 @@ class World {
   void prepare();
   void prepare_bodies();
   void update_spheres(int body);
-  double displacement_since_rebuild(int body) const;
-  bool needs_rebuild() const;
+  double squared_displacement_since_rebuild(int body) const;
+  bool rebuild_due(double moved_sq) const;
+  void finish_step(double h);
   void rebuild_neighbors();
   void build_incidence();
   void evaluate_contacts();
