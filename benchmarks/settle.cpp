@@ -31,7 +31,7 @@ long peak_rss_bytes() {
 
 int usage_error() {
   std::fprintf(stderr,
-               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N]\n");
+               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m]\n");
   return 2;
 }
 
@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   const bool clumps = kind == "clumps";
   int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1;
   long steps = 10000;
+  double skin = 2e-4;  // as the peers' neighbor 0.0002
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const long value = std::strtol(argv[i + 1], nullptr, 10);
@@ -51,9 +52,10 @@ int main(int argc, char** argv) {
     else if (key == "--nz") nz = static_cast<int>(value);
     else if (key == "--steps") steps = value;
     else if (key == "--threads") threads = static_cast<int>(value);
+    else if (key == "--skin") skin = std::strtod(argv[i + 1], nullptr);
     else return usage_error();
   }
-  if (nx < 1 || nz < 1 || steps < 0 || threads < 1 || (argc % 2) != 0) return usage_error();
+  if (nx < 1 || nz < 1 || steps < 0 || threads < 1 || !(skin > 0.0) || (argc % 2) != 0) return usage_error();
 
   try {
     const long rss0 = peak_rss_bytes();
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
                          quat_identity(), v);
         }
     world.set_dt(5e-6);
-    world.skin = 2e-4;  // as the peers' neighbor 0.0002
+    world.skin = skin;
     world.threads = threads;
 
     world.step(1);  // first neighbour build and forces, outside the timed loop

@@ -8,6 +8,7 @@ add_library(clumpdem_core
   src/broadphase.cpp
   src/grid_broadphase.cpp
   src/world.cpp
+  src/sphere_kernels.cpp
   src/sphere_tree.cpp
   src/voxel_grid.cpp
   src/shapes.cpp

@@ -14,6 +14,7 @@
 #include "clumpdem/contact_law.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
+#include "sphere_kernels.hpp"
 
 namespace clumpdem {
 
@@ -359,6 +360,8 @@ double World::effective_skin() const {
 // Running
 // ---------------------------------------------------------------------------------------------
 
+bool World::has_vector_kernels() { return detail::sphere_kernels_available(); }
+
 bool World::has_openmp() {
 #ifdef CLUMPDEM_OPENMP
   return true;
@@ -384,6 +387,11 @@ void World::prepare() {
        << "); use a smaller dt, or set check_time_step = false to run beyond the bound on purpose";
     throw std::invalid_argument(os.str());
   }
+  // Blocks of four plain spheres, for the vector kernels.
+  plain_block_.assign((n_bodies() + 3) / 4, 0);
+  for (int k = 0; 4 * k + 3 < n_bodies(); ++k)
+    plain_block_[k] = body_plain_sphere_[4 * k] && body_plain_sphere_[4 * k + 1] && body_plain_sphere_[4 * k + 2] &&
+                      body_plain_sphere_[4 * k + 3];
   // Forces at the current state, for the first half kick.
   if (!forces_valid_) {
     contact_velocity_ = velocity_;
@@ -393,7 +401,8 @@ void World::prepare() {
     for (int b = 0; b < n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(b));
     if (rebuild_due(moved)) rebuild_neighbors();
     evaluate_contacts();
-    for (int b = 0; b < n_bodies(); ++b) accumulate(b);
+    if (!forces_scattered_)
+      for (int b = 0; b < n_bodies(); ++b) accumulate(b);
     forces_valid_ = true;
   }
   write_due_frames();
@@ -467,9 +476,39 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
   return squared_displacement_since_rebuild(b);
 }
 
+// The per-body pass over block `block` (bodies 4 block .. 4 block + 3): optionally the second
+// half kick of the previous step (accumulate_kick()), then kick_drift(); four plain spheres
+// go through the vector kernel when `kernels`. Returns the largest squared displacement.
+CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool second_kick, bool kernels) {
+  const int b0 = 4 * block;
+  if (kernels && plain_block_[block]) {
+    if (second_kick && !forces_scattered_)
+      for (int b = b0; b < b0 + 4; ++b) accumulate(b);
+    const detail::SphereBlock blk{force_[b0].data(),
+                                  torque_[b0].data(),
+                                  &body_inv_mass_[b0],
+                                  &body_inv_inertia_[b0],
+                                  rebuild_position_[b0].data(),
+                                  velocity_[b0].data(),
+                                  angular_momentum_[b0].data(),
+                                  position_[b0].data(),
+                                  sphere_position_[body_first_sphere_[b0]].data(),
+                                  contact_velocity_[b0].data(),
+                                  contact_angular_velocity_[b0].data(),
+                                  orientation_[b0].data()};
+    return detail::kick_drift_spheres4(blk, gravity_.data(), h, second_kick);
+  }
+  double moved = 0.0;
+  for (int b = b0; b < std::min(b0 + 4, n_bodies()); ++b) {
+    if (second_kick) accumulate_kick(b, h);
+    moved = std::max(moved, kick_drift(b, h));
+  }
+  return moved;
+}
+
 // Force and torque at t + h, then the second half kick: v(t + h), L(t + h), w(t + h).
 CLUMPDEM_BODY_STAGE void World::accumulate_kick(int b, double h) {
-  accumulate(b);
+  if (!forces_scattered_) accumulate(b);
   velocity_[b] += (force_[b] * body_inv_mass_[b] + gravity_) * (0.5 * h);
   const Vec3 l = angular_momentum_[b] + torque_[b] * (0.5 * h);
   angular_momentum_[b] = l;
@@ -504,10 +543,12 @@ void World::step(long n) {
   if (n == 0) return;
   const double h = dt();
   const int nb = n_bodies();
+  const int n_blocks = (nb + 3) / 4;
+  const bool kernels = vector_kernels && has_vector_kernels();
   auto t0 = Clock::now();
   double moved = 0.0;  // the largest squared displacement since the last rebuild
   CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
-  for (int b = 0; b < nb; ++b) moved = std::max(moved, kick_drift(b, h));
+  for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, false, kernels));
   stage_times_.bodies += seconds_since(t0);
   for (long s = 0; s < n; ++s) {
     // Neighbour lists when some member may have moved half the skin, then forces at t + h.
@@ -520,10 +561,7 @@ void World::step(long n) {
     if (more && !frame_due(time_ + h)) {
       moved = 0.0;
       CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
-      for (int b = 0; b < nb; ++b) {
-        accumulate_kick(b, h);
-        moved = std::max(moved, kick_drift(b, h));
-      }
+      for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, true, kernels));
       finish_step(h);
       stage_times_.bodies += seconds_since(t1);
       continue;
@@ -541,7 +579,7 @@ void World::step(long n) {
       t0 = Clock::now();
       moved = 0.0;
       CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
-      for (int b = 0; b < nb; ++b) moved = std::max(moved, kick_drift(b, h));
+      for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, false, kernels));
       stage_times_.bodies += seconds_since(t0);
     }
   }
@@ -860,6 +898,20 @@ void World::evaluate_contacts() {
     return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_.find(group)->second) : 1.0;
   };
 
+  // One thread: each pair adds its force and torque to its bodies as it goes, in ascending
+  // pair order (sphere pairs, then walls), starting from the external load: the same sums, in
+  // the same order, as accumulate() forms from the slots afterwards with several threads.
+  forces_scattered_ = threads == 1;
+  if (forces_scattered_) {
+    if (external_loads_) {
+      force_ = external_force_;
+      torque_ = external_torque_;
+    } else {
+      std::fill(force_.begin(), force_.end(), Vec3::Zero());
+      std::fill(torque_.begin(), torque_.end(), Vec3::Zero());
+    }
+  }
+
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
   PairList& sp = sphere_pairs_;
   const long n_sp = static_cast<long>(sp.size());
@@ -885,9 +937,16 @@ void World::evaluate_contacts() {
     const ContactInput ci{pp.e_star, pp.g_star, r_star, m_star, pp.zeta_n * share, pp.zeta_t * share, pp.friction,
                           pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h,
                           pp.tangential_root_ratio};
-    sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
+    const Vec3 f = evaluate_contact(ci, sp.xi[k]).force;
+    sp.force[k] = f;
     sp.point[k] = p;
     sp.touching[k] = 1;
+    if (forces_scattered_) {
+      force_[a] += -f;
+      torque_[a] += (p - position_[a]).cross(Vec3(-f));
+      force_[b] += f;
+      torque_[b] += (p - position_[b]).cross(f);
+    }
   }
 
   // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.
@@ -913,9 +972,14 @@ void World::evaluate_contacts() {
     const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
                           pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h,
                           pp.tangential_root_ratio};
-    wp.force[k] = evaluate_contact(ci, wp.xi[k]).force;
+    const Vec3 f = evaluate_contact(ci, wp.xi[k]).force;
+    wp.force[k] = f;
     wp.point[k] = p;
     wp.touching[k] = 1;
+    if (forces_scattered_) {
+      force_[body] += f;
+      torque_[body] += (p - position_[body]).cross(f);
+    }
   }
 }
 

@@ -49,6 +49,33 @@ std::unique_ptr<World> scene(const SceneMaterials& m) {
   return w;
 }
 
+// nx x nx x nz bodies of `tmpl` on a lattice of spacing `a` in a box, velocities U(-v, v),
+// angular velocities U(-100 v, 100 v); every `other_every`-th body (when > 0) is `other`
+// instead, and every `still_every`-th (when > 0) starts without rotation.
+std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl, int nx, int nz, double a, double v,
+                               int threads, bool pair_damping, const TemplatePtr& other = nullptr,
+                               int other_every = 0, int still_every = 0) {
+  auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
+  w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
+  w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
+  w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-v, v);
+  int n = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < nx; ++j)
+      for (int i = 0; i < nx; ++i, ++n) {
+        const Vec3 vel(u(rng), u(rng), u(rng)), omega = Vec3(u(rng), u(rng), u(rng)) * 100.0;
+        w->add_body(other_every > 0 && n % other_every == other_every - 1 ? other : tmpl,
+                    Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(), vel,
+                    still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
+      }
+  w->set_dt(5e-6);
+  w->threads = threads;
+  w->body_pair_damping = pair_damping;
+  return w;
+}
+
 }  // namespace
 
 // ~50 bodies (spheres of three sizes and clumps) in a box with friction, 2000 steps.
@@ -90,28 +117,10 @@ TEST(Determinism, SplitRunsAreBitIdentical) {
 TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
   if (!World::has_openmp()) GTEST_SKIP() << "built without OpenMP";
   SceneMaterials m;
-  // nx x nx x nz bodies of `tmpl` on a lattice of spacing `a` in a box, velocities U(-v, v).
-  auto lattice = [&](const TemplatePtr& tmpl, int nx, int nz, double a, double v, int threads, bool pair_damping) {
-    auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
-    w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
-    w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
-    w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(-v, v);
-    for (int k = 0; k < nz; ++k)
-      for (int j = 0; j < nx; ++j)
-        for (int i = 0; i < nx; ++i)
-          w->add_body(tmpl, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(),
-                      Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng)) * 100.0);
-    w->set_dt(5e-6);
-    w->threads = threads;
-    w->body_pair_damping = pair_damping;
-    return w;
-  };
   // Spheres of 1 mm, spacing 2.2 mm: after 0.02 s the lower layers have landed.
   auto ball = Template::sphere(1e-3, m.grain);
-  auto one = lattice(ball, 16, 8, 2.2e-3, 0.01, 1, false);
-  auto two = lattice(ball, 16, 8, 2.2e-3, 0.01, 2, false);
+  auto one = lattice(m, ball, 16, 8, 2.2e-3, 0.01, 1, false);
+  auto two = lattice(m, ball, 16, 8, 2.2e-3, 0.01, 2, false);
   one->step(4000);
   two->step(4000);
   EXPECT_GT(one->contacts().size(), 300u);
@@ -126,7 +135,7 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
   for (bool pair_damping : {false, true}) {
     std::vector<std::unique_ptr<World>> worlds;
     for (int threads : {1, 2, 3}) {
-      worlds.push_back(lattice(clump, 12, 8, 3.3e-3, 0.05, threads, pair_damping));
+      worlds.push_back(lattice(m, clump, 12, 8, 3.3e-3, 0.05, threads, pair_damping));
       worlds.back()->step(1000);
     }
     EXPECT_GT(worlds[0]->contacts().size(), 300u);
@@ -134,5 +143,33 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
          static_cast<double>(worlds[0]->contacts().size()));
     expect_identical(*worlds[0], *worlds[1]);
     expect_identical(*worlds[0], *worlds[2]);
+  }
+}
+
+// The AVX2 kernels of the plain-sphere body pass (World::vector_kernels) give the scalar
+// path's trajectory bit for bit: a settling lattice of 1 mm spheres, some of them
+// starting without rotation, with a few two-sphere clumps among them (so that some blocks of
+// four take the scalar path) and a body count that leaves a partial block; one thread
+// (forces added by the contact loop) and two (forces summed per body).
+TEST(VectorKernels, MatchScalarBitForBit) {
+  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 on this processor";
+  SceneMaterials m;
+  auto ball = Template::sphere(1e-3, m.grain);
+  const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
+  const std::vector<double> radii{0.6e-3, 0.6e-3};
+  auto dimer = Template::from_spheres(centers, radii, m.grain,
+                                      naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  for (int threads : {1, 2}) {
+    if (threads > 1 && !World::has_openmp()) continue;
+    auto scalar = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5);
+    auto vector = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5);
+    ASSERT_EQ(scalar->n_bodies() % 4, 1);
+    scalar->vector_kernels = false;
+    for (int k = 0; k < 4; ++k) {
+      scalar->step(1000);
+      vector->step(1000);
+    }
+    EXPECT_GT(vector->contacts().size(), 300u);
+    expect_identical(*scalar, *vector);
   }
 }

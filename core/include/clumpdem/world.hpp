@@ -91,6 +91,12 @@ class World {
   int threads = 1;
   // Whether the engine was built with OpenMP (otherwise threads > 1 is refused).
   static bool has_openmp();
+  // Whether step() may run the per-body pass of plain spheres four at a time in AVX2 kernels
+  // (when the processor has AVX2). The kernels do the scalar path's arithmetic operation for
+  // operation, so the trajectory is the same bit for bit either way; off is for testing that.
+  bool vector_kernels = true;
+  // Whether this processor and build have the AVX2 kernels.
+  static bool has_vector_kernels();
 
   // --- running -----------------------------------------------------------------------------
   void step(long n = 1);
@@ -185,6 +191,7 @@ class World {
   void accumulate(int body);
   double kick_drift(int body, double h);
   void accumulate_kick(int body, double h);
+  double kick_drift_block(int block, double h, bool second_kick, bool kernels);
   bool frame_due(double t) const;
   void write_due_frames();
   const PairParams& pair_params(int mat_a, int mat_b) const;
@@ -224,6 +231,9 @@ class World {
   mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
   std::vector<Vec3> force_, torque_, external_force_, external_torque_;
+  // Whether evaluate_contacts() added the pair forces to force_ and torque_ itself (one thread)
+  // rather than leaving them in the pair slots for accumulate().
+  bool forces_scattered_ = false;
   bool external_loads_ = false;  // some body has a non-zero external load
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
@@ -238,6 +248,9 @@ class World {
   std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
   std::vector<Vec3> body_inertia_;
   std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
+  // Per block of four consecutive bodies (b = 4 k .. 4 k + 3): whether all four are plain
+  // spheres, for the vector kernels (set by prepare()).
+  std::vector<std::uint8_t> plain_block_;
 
   // World-space spheres.
   std::vector<Vec3> sphere_position_;
