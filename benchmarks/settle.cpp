@@ -31,7 +31,7 @@ long peak_rss_bytes() {
 
 int usage_error() {
   std::fprintf(stderr,
-               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m]\n");
+               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m] [--vector 0|1]\n");
   return 2;
 }
 
@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   const std::string kind = argv[1];
   if (kind != "spheres" && kind != "clumps") return usage_error();
   const bool clumps = kind == "clumps";
-  int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1;
+  int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1, vector = 1;
   long steps = 10000;
   double skin = 2e-4;  // as the peers' neighbor 0.0002
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     else if (key == "--nz") nz = static_cast<int>(value);
     else if (key == "--steps") steps = value;
     else if (key == "--threads") threads = static_cast<int>(value);
+    else if (key == "--vector") vector = static_cast<int>(value);
     else if (key == "--skin") skin = std::strtod(argv[i + 1], nullptr);
     else return usage_error();
   }
@@ -94,6 +95,7 @@ int main(int argc, char** argv) {
     world.set_dt(5e-6);
     world.skin = skin;
     world.threads = threads;
+    world.vector_kernels = vector != 0;
 
     world.step(1);  // first neighbour build and forces, outside the timed loop
     world.reset_stage_times();
@@ -113,8 +115,11 @@ int main(int argc, char** argv) {
     if (clumps) std::printf(" clump_steps_per_s=%.4g", world.n_bodies() * static_cast<double>(steps) / loop);
     std::printf("\npeak_rss_bytes=%ld per_sphere=%.0f world_per_sphere=%.0f\n", rss, static_cast<double>(rss) / n,
                 static_cast<double>(rss - rss0) / n);
-    std::printf("contacts_per_sphere=%.3f neighbor_rebuilds=%ld ke=%.4g J\n", 2.0 * between / n,
-                world.neighbor_rebuilds(), world.kinetic_energy());
+    std::printf("contacts_per_sphere=%.3f neighbor_rebuilds=%ld ke=%.4g J candidates_per_sphere=%.3f "
+                "wall_candidates_per_sphere=%.3f\n",
+                2.0 * between / n, world.neighbor_rebuilds(), world.kinetic_energy(),
+                static_cast<double>(world.sphere_pair_candidates()) / n,
+                static_cast<double>(world.wall_pair_candidates()) / n);
     const World::StageTimes& st = world.stage_times();
     std::printf("stage_bodies_s=%.3f stage_broadphase_s=%.3f stage_neighbor_lists_s=%.3f stage_contacts_s=%.3f "
                 "stage_output_s=%.3f\n",

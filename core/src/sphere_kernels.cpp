@@ -3,6 +3,8 @@
 // directly; the quaternion leapfrog, which mixes components, runs on transposed copies.
 #include "sphere_kernels.hpp"
 
+#include <cstring>
+
 #if defined(__GNUC__) && defined(__x86_64__)
 #define CLUMPDEM_AVX2_KERNELS 1
 #include <immintrin.h>
@@ -14,6 +16,7 @@ namespace clumpdem::detail {
 
 bool sphere_kernels_available() { return false; }
 double kick_drift_spheres4(const SphereBlock&, const double*, double, bool) { return 0.0; }
+int sphere_pairs4(const PairBlock&, const PairLaw&) { return 0; }
 
 #else
 
@@ -192,6 +195,146 @@ __attribute__((target("avx2"))) double kick_drift_spheres4(const SphereBlock& p,
   for (int k = 0; k < 4; ++k)
     if (bits & (7 << (3 * k))) _mm256_storeu_pd(qp + 4 * k, out.c[k]);
   return moved_max;
+}
+
+
+namespace {
+
+CLUMPDEM_AVX2 Flat untranspose(const Soa& a) {
+  const __m256d t0 = _mm256_shuffle_pd(a.x, a.y, 0x0);        // x0 y0 x2 y2
+  const __m256d t1 = _mm256_shuffle_pd(a.y, a.z, 0xF);        // y1 z1 y3 z3
+  const __m256d t2s = _mm256_shuffle_pd(a.z, a.x, 0xA);       // z0 x1 z2 x3
+  const __m256d t2 = _mm256_permute2f128_pd(t2s, t2s, 0x01);  // z2 x3 z0 x1
+  return Flat{{_mm256_blend_pd(t0, t2, 0xC), _mm256_blend_pd(t1, t0, 0xC), _mm256_blend_pd(t2, t1, 0xC)}};
+}
+
+// Components of the Vec3s at base + 3 index (index: four 64-bit lanes).
+CLUMPDEM_AVX2 Soa gather3(const double* base, __m256i index) {
+  const __m256i i3 = _mm256_add_epi64(_mm256_slli_epi64(index, 1), index);
+  return Soa{_mm256_i64gather_pd(base, i3, 8), _mm256_i64gather_pd(base + 1, i3, 8),
+             _mm256_i64gather_pd(base + 2, i3, 8)};
+}
+
+CLUMPDEM_AVX2 __m256d dot(const Soa& a, const Soa& b) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a.x, b.x), _mm256_mul_pd(a.y, b.y)), _mm256_mul_pd(a.z, b.z));
+}
+CLUMPDEM_AVX2 Soa cross(const Soa& a, const Soa& b) {
+  return Soa{_mm256_sub_pd(_mm256_mul_pd(a.y, b.z), _mm256_mul_pd(a.z, b.y)),
+             _mm256_sub_pd(_mm256_mul_pd(a.z, b.x), _mm256_mul_pd(a.x, b.z)),
+             _mm256_sub_pd(_mm256_mul_pd(a.x, b.y), _mm256_mul_pd(a.y, b.x))};
+}
+CLUMPDEM_AVX2 Soa add(const Soa& a, const Soa& b) {
+  return Soa{_mm256_add_pd(a.x, b.x), _mm256_add_pd(a.y, b.y), _mm256_add_pd(a.z, b.z)};
+}
+CLUMPDEM_AVX2 Soa sub(const Soa& a, const Soa& b) {
+  return Soa{_mm256_sub_pd(a.x, b.x), _mm256_sub_pd(a.y, b.y), _mm256_sub_pd(a.z, b.z)};
+}
+CLUMPDEM_AVX2 Soa scale(__m256d s, const Soa& a) {
+  return Soa{_mm256_mul_pd(s, a.x), _mm256_mul_pd(s, a.y), _mm256_mul_pd(s, a.z)};
+}
+CLUMPDEM_AVX2 Soa select(__m256d mask, const Soa& yes, const Soa& no) {
+  return Soa{_mm256_blendv_pd(no.x, yes.x, mask), _mm256_blendv_pd(no.y, yes.y, mask),
+             _mm256_blendv_pd(no.z, yes.z, mask)};
+}
+
+}  // namespace
+
+// The order of every operation is that of world.cpp's sphere_contact() and slot update and of
+// contact_law.hpp's evaluate_contact(); each branch there is a select here.
+__attribute__((target("avx2"))) int sphere_pairs4(const PairBlock& p, const PairLaw& law) {
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256i keys = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p.key));
+  const __m256i si = _mm256_srli_epi64(keys, 32);
+  const __m256i sj = _mm256_and_si256(keys, _mm256_set1_epi64x(0xffffffffll));
+  // Geometry: overlap and unit normal from i to j.
+  const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
+  const __m256d ri = _mm256_i64gather_pd(p.sphere_radius, si, 8), rj = _mm256_i64gather_pd(p.sphere_radius, sj, 8);
+  const Soa d = sub(xj, xi);
+  const __m256d reach = _mm256_add_pd(ri, rj);
+  const __m256d dist_sq = dot(d, d);
+  const __m256d near = _mm256_cmp_pd(dist_sq, _mm256_mul_pd(_mm256_mul_pd(reach, reach), _mm256_set1_pd(1.0 + 1e-9)),
+                                     _CMP_NGT_UQ);
+  const __m256d dist = _mm256_sqrt_pd(dist_sq);
+  const __m256d overlap = _mm256_sub_pd(reach, dist);
+  const __m256d touch = _mm256_and_pd(near, _mm256_cmp_pd(overlap, zero, _CMP_GT_OQ));
+  const int bits = _mm256_movemask_pd(touch);
+  std::uint32_t flags = 0;
+  for (int k = 0; k < 4; ++k) flags |= static_cast<std::uint32_t>((bits >> k) & 1) << (8 * k);
+  std::memcpy(p.touching, &flags, 4);
+  if (bits == 0) {
+    for (int k = 0; k < 12; k += 4) _mm256_storeu_pd(p.xi + k, zero);
+    return 0;
+  }
+  const Soa n = select(_mm256_cmp_pd(dist, zero, _CMP_GT_OQ),
+                       Soa{_mm256_div_pd(d.x, dist), _mm256_div_pd(d.y, dist), _mm256_div_pd(d.z, dist)},
+                       Soa{zero, zero, one});
+  // Contact point, effective mass and radius, the relative surface velocity (j's minus i's).
+  const Soa point = add(xi, scale(_mm256_sub_pd(ri, _mm256_mul_pd(_mm256_set1_pd(0.5), overlap)), n));
+  __m256i ba = si, bb = sj;
+  if (p.sphere_body) {
+    ba = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(p.sphere_body, si, 4));
+    bb = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(p.sphere_body, sj, 4));
+  }
+  const __m256d m_star = _mm256_div_pd(
+      one, _mm256_add_pd(_mm256_i64gather_pd(p.inv_mass, ba, 8), _mm256_i64gather_pd(p.inv_mass, bb, 8)));
+  const __m256d r_star = _mm256_div_pd(_mm256_mul_pd(ri, rj), _mm256_add_pd(ri, rj));
+  // A plain sphere's centre is its body's position.
+  const Soa va = add(gather3(p.contact_velocity, ba), cross(gather3(p.contact_angular_velocity, ba), sub(point, xi)));
+  const Soa vb = add(gather3(p.contact_velocity, bb), cross(gather3(p.contact_angular_velocity, bb), sub(point, xj)));
+  const Soa v = sub(vb, va);
+
+  // evaluate_contact(): normal force.
+  const __m256d vn = dot(v, n);
+  const __m256d root_rd = _mm256_sqrt_pd(_mm256_mul_pd(r_star, overlap));
+  const __m256d s_n = _mm256_mul_pd(_mm256_set1_pd(2.0 * law.e_star), root_rd);
+  const __m256d root_ms_n = _mm256_sqrt_pd(_mm256_mul_pd(m_star, s_n));
+  __m256d fn = _mm256_sub_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0 / 3.0), s_n), overlap),
+                             _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0 * law.zeta_n), root_ms_n), vn));
+  if (law.clamp_normal_force) fn = _mm256_blendv_pd(fn, zero, _mm256_cmp_pd(fn, zero, _CMP_LT_OQ));
+  // Tangential history, rotated into the tangent plane with its magnitude kept.
+  Soa x = transpose(load(p.xi));
+  const __m256d xi_sq = dot(x, x);
+  const Soa xp = sub(x, scale(dot(x, n), n));
+  const __m256d proj_sq = dot(xp, xp);
+  const Soa xr = select(_mm256_cmp_pd(proj_sq, zero, _CMP_GT_OQ),
+                        scale(_mm256_sqrt_pd(_mm256_div_pd(xi_sq, proj_sq)), xp), xp);
+  x = select(_mm256_cmp_pd(xi_sq, zero, _CMP_GT_OQ), xr, x);
+  const Soa vt = sub(v, scale(vn, n));
+  x = add(x, scale(_mm256_set1_pd(law.dt), vt));
+  // Mindlin spring and dashpot, the Coulomb cap.
+  const __m256d s_t = _mm256_mul_pd(_mm256_set1_pd(8.0 * law.g_star), root_rd);
+  const __m256d root_ms_t = law.tangential_root_ratio > 0.0
+                                ? _mm256_mul_pd(_mm256_set1_pd(law.tangential_root_ratio), root_ms_n)
+                                : _mm256_sqrt_pd(_mm256_mul_pd(m_star, s_t));
+  const __m256d minus = _mm256_set1_pd(-0.0);
+  Soa ft = sub(scale(_mm256_xor_pd(s_t, minus), x), scale(_mm256_mul_pd(_mm256_set1_pd(2.0 * law.zeta_t), root_ms_t), vt));
+  const __m256d cap = _mm256_mul_pd(_mm256_set1_pd(law.friction), _mm256_andnot_pd(minus, fn));
+  const __m256d ft_sq = dot(ft, ft);
+  const __m256d sliding = _mm256_cmp_pd(ft_sq, _mm256_mul_pd(cap, cap), _CMP_GT_OQ);
+  if (_mm256_movemask_pd(_mm256_and_pd(sliding, touch)) != 0) {
+    const __m256d ft_norm = _mm256_sqrt_pd(ft_sq);
+    const Soa capped =
+        select(_mm256_cmp_pd(ft_norm, zero, _CMP_GT_OQ), scale(_mm256_div_pd(cap, ft_norm), ft), Soa{zero, zero, zero});
+    const Soa spring = select(_mm256_cmp_pd(s_t, zero, _CMP_GT_OQ),
+                              Soa{_mm256_div_pd(_mm256_xor_pd(capped.x, minus), s_t),
+                                  _mm256_div_pd(_mm256_xor_pd(capped.y, minus), s_t),
+                                  _mm256_div_pd(_mm256_xor_pd(capped.z, minus), s_t)},
+                              Soa{zero, zero, zero});
+    ft = select(sliding, capped, ft);
+    x = select(sliding, spring, x);
+  }
+  const Soa force = add(scale(fn, n), ft);
+
+  // The slots: touching pairs get the new values, the others zeros; and the torques about
+  // the two centres, (p - c_i) x (-F) and (p - c_j) x F, for the caller's sums.
+  const Soa none{zero, zero, zero};
+  store(p.xi, untranspose(select(touch, x, none)));
+  store(p.force, untranspose(select(touch, force, none)));
+  store(p.point, untranspose(select(touch, point, none)));
+  const Soa neg_force{_mm256_xor_pd(force.x, minus), _mm256_xor_pd(force.y, minus), _mm256_xor_pd(force.z, minus)};
+  store(p.torque_i, untranspose(cross(sub(point, xi), neg_force)));
+  store(p.torque_j, untranspose(cross(sub(point, xj), force)));
+  return bits;
 }
 
 #endif

@@ -782,6 +782,7 @@ void World::rebuild_neighbors() {
   sort_keys(wall_keys, n_spheres(), scratch, count);
   wall_pairs_.replace_keys(wall_keys);
   build_incidence();
+  build_pair_blocks();
 
   rebuild_position_ = position_;
   rebuild_orientation_ = orientation_;
@@ -789,6 +790,27 @@ void World::rebuild_neighbors() {
   neighbors_valid_ = true;
   ++rebuilds_;
   stage_times_.neighbor_lists += seconds_since(t1);
+}
+
+// Blocks of four consecutive sphere pairs for the vector kernel: the material-pair index
+// when all eight spheres are plain spheres and the four pairs share one material pair, else -1.
+void World::build_pair_blocks() {
+  const int nm = static_cast<int>(materials_.size());
+  const std::size_t n = sphere_pairs_.size();
+  pair_block_law_.assign((n + 3) / 4, -1);
+  for (std::size_t k = 0; k + 3 < n; k += 4) {
+    int law = -1;
+    bool ok = true;
+    for (std::size_t q = k; q < k + 4 && ok; ++q) {
+      const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
+      const int lq = sphere_material_[i] * nm + sphere_material_[j];
+      ok = body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]] && (law < 0 || lq == law);
+      law = lq;
+    }
+    if (ok) pair_block_law_[k / 4] = law;
+  }
+  // Whether sphere s is body s throughout (every body a plain sphere).
+  spheres_are_bodies_ = n_spheres() == n_bodies();
 }
 
 // Per body, its sphere-pair and wall-pair entries in ascending pair order (counting sort).
@@ -913,10 +935,58 @@ void World::evaluate_contacts() {
   }
 
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
+  // Blocks of four pairs between plain spheres of one material pair go through the vector
+  // kernel (the same arithmetic, bit for bit); with body-pair damping, whose share differs
+  // per pair, and elsewhere, pair by pair.
   PairList& sp = sphere_pairs_;
+  auto add_pair_force = [&](long k, int a, int b) {
+    const Vec3& f = sp.force[k];
+    const Vec3& p = sp.point[k];
+    force_[a] += -f;
+    torque_[a] += (p - position_[a]).cross(Vec3(-f));
+    force_[b] += f;
+    torque_[b] += (p - position_[b]).cross(f);
+  };
+  const bool kernels = vector_kernels && !body_pair_damping && has_vector_kernels();
   const long n_sp = static_cast<long>(sp.size());
+  const long n_blocks = (n_sp + 3) / 4;
   CLUMPDEM_PARALLEL_FOR(n_sp)
-  for (long k = 0; k < n_sp; ++k) {
+  for (long blk = 0; blk < n_blocks; ++blk) {
+   const long k0 = 4 * blk;
+   if (kernels && pair_block_law_[blk] >= 0) {
+    double torque_i[12], torque_j[12];
+    const PairParams& pp = pair_table_[pair_block_law_[blk]];
+    const detail::PairBlock block{&sp.key[k0],
+                                  sphere_position_[0].data(),
+                                  sphere_radius_.data(),
+                                  spheres_are_bodies_ ? nullptr : sphere_body_.data(),
+                                  body_inv_mass_.data(),
+                                  contact_velocity_[0].data(),
+                                  contact_angular_velocity_[0].data(),
+                                  sp.xi[k0].data(),
+                                  sp.force[k0].data(),
+                                  sp.point[k0].data(),
+                                  &sp.touching[k0],
+                                  torque_i,
+                                  torque_j};
+    const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
+                              h, pp.clamp};
+    const int touching = detail::sphere_pairs4(block, law);
+    if (forces_scattered_)
+      for (int q = 0; q < 4; ++q) {
+        if (!(touching & (1 << q))) continue;
+        // The same sums as add_pair_force(), with the torques the kernel formed.
+        const long k = k0 + q;
+        const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
+        const Vec3& f = sp.force[k];
+        force_[a] += -f;
+        torque_[a] += Eigen::Map<const Vec3>(torque_i + 3 * q);
+        force_[b] += f;
+        torque_[b] += Eigen::Map<const Vec3>(torque_j + 3 * q);
+      }
+    continue;
+   }
+   for (long k = k0; k < std::min(k0 + 4, n_sp); ++k) {
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];
@@ -941,12 +1011,8 @@ void World::evaluate_contacts() {
     sp.force[k] = f;
     sp.point[k] = p;
     sp.touching[k] = 1;
-    if (forces_scattered_) {
-      force_[a] += -f;
-      torque_[a] += (p - position_[a]).cross(Vec3(-f));
-      force_[b] += f;
-      torque_[b] += (p - position_[b]).cross(f);
-    }
+    if (forces_scattered_) add_pair_force(k, a, b);
+   }
   }
 
   // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.

@@ -51,10 +51,12 @@ std::unique_ptr<World> scene(const SceneMaterials& m) {
 
 // nx x nx x nz bodies of `tmpl` on a lattice of spacing `a` in a box, velocities U(-v, v),
 // angular velocities U(-100 v, 100 v); every `other_every`-th body (when > 0) is `other`
-// instead, and every `still_every`-th (when > 0) starts without rotation.
+// instead, every `small_every`-th (when > 0) is `small`, and every `still_every`-th (when > 0)
+// starts without rotation.
 std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl, int nx, int nz, double a, double v,
                                int threads, bool pair_damping, const TemplatePtr& other = nullptr,
-                               int other_every = 0, int still_every = 0) {
+                               int other_every = 0, int still_every = 0, const TemplatePtr& small = nullptr,
+                               int small_every = 0) {
   auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
   w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
   w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
@@ -66,7 +68,9 @@ std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl,
     for (int j = 0; j < nx; ++j)
       for (int i = 0; i < nx; ++i, ++n) {
         const Vec3 vel(u(rng), u(rng), u(rng)), omega = Vec3(u(rng), u(rng), u(rng)) * 100.0;
-        w->add_body(other_every > 0 && n % other_every == other_every - 1 ? other : tmpl,
+        const bool is_other = other_every > 0 && n % other_every == other_every - 1;
+        const bool is_small = small_every > 0 && n % small_every == 1;
+        w->add_body(is_other ? other : is_small ? small : tmpl,
                     Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(), vel,
                     still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
       }
@@ -146,11 +150,12 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
   }
 }
 
-// The AVX2 kernels of the plain-sphere body pass (World::vector_kernels) give the scalar
-// path's trajectory bit for bit: a settling lattice of 1 mm spheres, some of them
-// starting without rotation, with a few two-sphere clumps among them (so that some blocks of
-// four take the scalar path) and a body count that leaves a partial block; one thread
-// (forces added by the contact loop) and two (forces summed per body).
+// The AVX2 kernels (World::vector_kernels: the body pass of plain spheres and the contact law
+// of sphere pairs between them) give the scalar path's trajectory bit for bit: a settling
+// lattice of 1 mm and 0.7 mm spheres, some of them starting without rotation, with a few
+// two-sphere clumps among them (so that some blocks of four take the scalar path) and a body
+// count that leaves a partial block; one thread (forces added by the contact loop) and two
+// (forces summed per body).
 TEST(VectorKernels, MatchScalarBitForBit) {
   if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 on this processor";
   SceneMaterials m;
@@ -159,17 +164,18 @@ TEST(VectorKernels, MatchScalarBitForBit) {
   const std::vector<double> radii{0.6e-3, 0.6e-3};
   auto dimer = Template::from_spheres(centers, radii, m.grain,
                                       naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  auto small = Template::sphere(0.7e-3, m.grain);
   for (int threads : {1, 2}) {
     if (threads > 1 && !World::has_openmp()) continue;
-    auto scalar = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5);
-    auto vector = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5);
+    auto scalar = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
+    auto vector = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
     ASSERT_EQ(scalar->n_bodies() % 4, 1);
     scalar->vector_kernels = false;
     for (int k = 0; k < 4; ++k) {
       scalar->step(1000);
       vector->step(1000);
     }
-    EXPECT_GT(vector->contacts().size(), 300u);
+    EXPECT_GT(vector->contacts().size(), 200u);
     expect_identical(*scalar, *vector);
   }
 }

@@ -187,6 +187,7 @@ class World {
   void finish_step(double h);
   void rebuild_neighbors();
   void build_incidence();
+  void build_pair_blocks();
   void evaluate_contacts();
   void accumulate(int body);
   double kick_drift(int body, double h);
@@ -264,6 +265,10 @@ class World {
   // Per body, its sphere-pair entries ((pair << 1) | 1 if the body is the pair's b side) and
   // its wall-pair entries, each in ascending pair order (CSR): the fixed summation order.
   std::vector<int> body_pair_first_, body_pair_entry_, body_wall_first_, body_wall_entry_;
+  // Per block of four sphere pairs (pairs 4 k .. 4 k + 3): the pair_table_ index when the vector
+  // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
+  std::vector<int> pair_block_law_;
+  bool spheres_are_bodies_ = false;  // every body a plain sphere: sphere s is body s
   StageTimes stage_times_;
   std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
   std::unique_ptr<BroadPhase> broadphase_;
