@@ -9,6 +9,8 @@ add_library(clumpdem_core
   src/grid_broadphase.cpp
   src/world.cpp
   src/sphere_kernels.cpp
+  src/sphere_kernels_avx2.cpp
+  src/sphere_kernels_avx512.cpp
   src/sphere_tree.cpp
   src/voxel_grid.cpp
   src/shapes.cpp
@@ -23,6 +25,18 @@ target_include_directories(clumpdem_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(clumpdem_core PUBLIC Eigen3::Eigen)
 target_compile_options(clumpdem_core PRIVATE -Wall -Wextra)
+# The vector kernels (src/sphere_kernels*.cpp): each instruction set's file is compiled for
+# it and chosen at run time; FMA contraction stays off, so that they match the scalar path
+# bit for bit. Elsewhere (another processor or compiler) the two files compile to nothing
+# used and the engine keeps to the scalar path.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_definitions(clumpdem_core PRIVATE CLUMPDEM_VECTOR_KERNELS)
+  set_source_files_properties(src/sphere_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  set_source_files_properties(src/sphere_kernels_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mno-fma;-ffp-contract=off")
+else()
+  set_source_files_properties(src/sphere_kernels_avx2.cpp src/sphere_kernels_avx512.cpp PROPERTIES HEADER_FILE_ONLY ON)
+endif()
 # Calls between the engine's own functions may be inlined even in a shared object (-fPIC).
 target_compile_options(clumpdem_core PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 # OpenMP for World::threads (optional: without it the engine runs one thread).

@@ -1,19 +1,23 @@
-// Vector kernels for the per-body pass of plain spheres (one sphere at the COM, isotropic),
-// four bodies at a time. Private to the core: world.cpp calls them, nothing else.
+// Vector kernels for the two hot loops of World::step() on plain spheres (one sphere at the
+// COM, isotropic): the per-body pass and the contact law of sphere pairs, eight bodies or
+// pairs at a time. Private to the core: world.cpp calls them, nothing else.
 //
-// Each kernel does exactly the arithmetic of World::kick_drift() (and, optionally, the second
-// half kick of accumulate_kick()) for four consecutive bodies, operation for operation and
+// Each kernel does exactly the arithmetic of the scalar path, operation for operation and
 // without fused multiply-adds, so that its results equal the scalar path's bit for bit (the
-// test VectorKernels.MatchScalarBitForBit holds it to that). It is compiled for AVX2 and
-// chosen at run time when the processor has it.
+// test VectorKernels.MatchScalarBitForBit holds it to that). They are compiled for AVX-512
+// (eight lanes) and for AVX2 (four lanes, twice), and chosen at run time by what the
+// processor has; without either, World keeps to the scalar path.
 #pragma once
 
 #include <cstdint>
 
 namespace clumpdem::detail {
 
-// Four consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
-// (Vec3 arrays as 12 doubles, quaternions as 16, per-body scalars as 4).
+// Bodies and pairs per kernel call.
+constexpr int kKernelBlock = 8;
+
+// Eight consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
+// (Vec3 arrays as 24 doubles, quaternions as 32, per-body scalars as 8).
 struct SphereBlock {
   const double* force;
   const double* torque;
@@ -29,16 +33,9 @@ struct SphereBlock {
   double* orientation;
 };
 
-// Whether this processor can run the AVX2 kernels (and this build has them).
-bool sphere_kernels_available();
-
-// kick_drift() of the four bodies, preceded by the second half kick of the previous step when
-// `second_kick`; returns the largest of their squared displacements since the last rebuild.
-double kick_drift_spheres4(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
-
-// Four consecutive sphere-sphere candidate pairs between plain spheres, all of one material
+// Eight consecutive sphere-sphere candidate pairs between plain spheres, all of one material
 // pair: their keys, the World's sphere and body arrays (whole, indexed by the keys), and
-// their slots (at the first of the four).
+// their slots (at the first of the eight).
 struct PairBlock {
   const std::uint64_t* key;
   const double* sphere_position;
@@ -51,8 +48,8 @@ struct PairBlock {
   double* force;
   double* point;
   std::uint8_t* touching;
-  double* torque_i;  // out, 12 doubles: per pair, the torque of its force on i's body (about c_i)
-  double* torque_j;  // out, 12 doubles: the same on j's body (about c_j)
+  double* torque_i;  // out, 24 doubles: per pair, the torque of its force on i's body (about c_i)
+  double* torque_j;  // out, 24 doubles: the same on j's body (about c_j)
 };
 // The contact-law parameters of the material pair (ContactInput's), and the time step.
 struct PairLaw {
@@ -60,10 +57,28 @@ struct PairLaw {
   bool clamp_normal_force;
 };
 
-// World::evaluate_contacts()'s sphere-sphere slot update (geometry, evaluate_contact(), the
-// slot's force, point, history and touching flag) for the four pairs, bit for bit. Returns
-// a mask with bit k set when pair k touches; the caller adds those forces to the bodies.
-// Slots that do not touch get touching = 0 and xi = 0 (and force, point = 0).
-int sphere_pairs4(const PairBlock& block, const PairLaw& law);
+// The instruction set the kernels run with here: "avx512", "avx2", or "" (none: the scalar
+// path only).
+const char* sphere_kernels_isa();
+
+// kick_drift() of the eight bodies, preceded by the second half kick of the previous step
+// when `second_kick`; returns the largest of their squared displacements since the last
+// rebuild. Only when sphere_kernels_isa() is not empty.
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+
+// World::evaluate_contacts()'s sphere-sphere slot update (geometry, contact_law(), the slot's
+// force, point, history and touching flag) for the eight pairs, bit for bit. Returns a mask
+// with bit k set when pair k touches; the caller adds those forces (and torque_i, torque_j)
+// to the bodies. Slots that do not touch get touching = 0 and xi = 0.
+unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
+
+namespace avx2 {
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
+}  // namespace avx2
+namespace avx512 {
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
+}  // namespace avx512
 
 }  // namespace clumpdem::detail

@@ -360,7 +360,9 @@ double World::effective_skin() const {
 // Running
 // ---------------------------------------------------------------------------------------------
 
-bool World::has_vector_kernels() { return detail::sphere_kernels_available(); }
+bool World::has_vector_kernels() { return detail::sphere_kernels_isa()[0] != '\0'; }
+
+std::string World::vector_kernel_isa() { return detail::sphere_kernels_isa(); }
 
 bool World::has_openmp() {
 #ifdef CLUMPDEM_OPENMP
@@ -387,11 +389,12 @@ void World::prepare() {
        << "); use a smaller dt, or set check_time_step = false to run beyond the bound on purpose";
     throw std::invalid_argument(os.str());
   }
-  // Blocks of four plain spheres, for the vector kernels.
-  plain_block_.assign((n_bodies() + 3) / 4, 0);
-  for (int k = 0; 4 * k + 3 < n_bodies(); ++k)
-    plain_block_[k] = body_plain_sphere_[4 * k] && body_plain_sphere_[4 * k + 1] && body_plain_sphere_[4 * k + 2] &&
-                      body_plain_sphere_[4 * k + 3];
+  // Blocks of plain spheres, for the vector kernels.
+  constexpr int kb = detail::kKernelBlock;
+  plain_block_.assign((n_bodies() + kb - 1) / kb, 0);
+  for (int k = 0; kb * (k + 1) <= n_bodies(); ++k)
+    plain_block_[k] = std::all_of(body_plain_sphere_.begin() + kb * k, body_plain_sphere_.begin() + kb * (k + 1),
+                                  [](std::uint8_t plain) { return plain != 0; });
   // Forces at the current state, for the first half kick.
   if (!forces_valid_) {
     contact_velocity_ = velocity_;
@@ -476,14 +479,15 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
   return squared_displacement_since_rebuild(b);
 }
 
-// The per-body pass over block `block` (bodies 4 block .. 4 block + 3): optionally the second
-// half kick of the previous step (accumulate_kick()), then kick_drift(); four plain spheres
-// go through the vector kernel when `kernels`. Returns the largest squared displacement.
+// The per-body pass over block `block` (detail::kKernelBlock consecutive bodies): optionally the second
+// half kick of the previous step (accumulate_kick()), then kick_drift(); a block of plain
+// spheres goes through the vector kernel when `kernels`. Returns the largest squared displacement.
 CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool second_kick, bool kernels) {
-  const int b0 = 4 * block;
+  constexpr int kb = detail::kKernelBlock;
+  const int b0 = kb * block;
   if (kernels && plain_block_[block]) {
     if (second_kick && !forces_scattered_)
-      for (int b = b0; b < b0 + 4; ++b) accumulate(b);
+      for (int b = b0; b < b0 + kb; ++b) accumulate(b);
     const detail::SphereBlock blk{force_[b0].data(),
                                   torque_[b0].data(),
                                   &body_inv_mass_[b0],
@@ -496,10 +500,10 @@ CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool sec
                                   contact_velocity_[b0].data(),
                                   contact_angular_velocity_[b0].data(),
                                   orientation_[b0].data()};
-    return detail::kick_drift_spheres4(blk, gravity_.data(), h, second_kick);
+    return detail::kick_drift_spheres8(blk, gravity_.data(), h, second_kick);
   }
   double moved = 0.0;
-  for (int b = b0; b < std::min(b0 + 4, n_bodies()); ++b) {
+  for (int b = b0; b < std::min(b0 + kb, n_bodies()); ++b) {
     if (second_kick) accumulate_kick(b, h);
     moved = std::max(moved, kick_drift(b, h));
   }
@@ -543,7 +547,7 @@ void World::step(long n) {
   if (n == 0) return;
   const double h = dt();
   const int nb = n_bodies();
-  const int n_blocks = (nb + 3) / 4;
+  const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;
   const bool kernels = vector_kernels && has_vector_kernels();
   auto t0 = Clock::now();
   double moved = 0.0;  // the largest squared displacement since the last rebuild
@@ -792,22 +796,23 @@ void World::rebuild_neighbors() {
   stage_times_.neighbor_lists += seconds_since(t1);
 }
 
-// Blocks of four consecutive sphere pairs for the vector kernel: the material-pair index
-// when all eight spheres are plain spheres and the four pairs share one material pair, else -1.
+// Blocks of consecutive sphere pairs (detail::kKernelBlock) for the vector kernel: the material-pair index
+// when all their spheres are plain spheres and the pairs share one material pair, else -1.
 void World::build_pair_blocks() {
   const int nm = static_cast<int>(materials_.size());
   const std::size_t n = sphere_pairs_.size();
-  pair_block_law_.assign((n + 3) / 4, -1);
-  for (std::size_t k = 0; k + 3 < n; k += 4) {
+  constexpr std::size_t kb = detail::kKernelBlock;
+  pair_block_law_.assign((n + kb - 1) / kb, -1);
+  for (std::size_t k = 0; k + kb <= n; k += kb) {
     int law = -1;
     bool ok = true;
-    for (std::size_t q = k; q < k + 4 && ok; ++q) {
+    for (std::size_t q = k; q < k + kb && ok; ++q) {
       const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
       const int lq = sphere_material_[i] * nm + sphere_material_[j];
       ok = body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]] && (law < 0 || lq == law);
       law = lq;
     }
-    if (ok) pair_block_law_[k / 4] = law;
+    if (ok) pair_block_law_[k / kb] = law;
   }
   // Whether sphere s is body s throughout (every body a plain sphere).
   spheres_are_bodies_ = n_spheres() == n_bodies();
@@ -935,7 +940,7 @@ void World::evaluate_contacts() {
   }
 
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
-  // Blocks of four pairs between plain spheres of one material pair go through the vector
+  // Blocks of pairs between plain spheres of one material pair go through the vector
   // kernel (the same arithmetic, bit for bit); with body-pair damping, whose share differs
   // per pair, and elsewhere, pair by pair.
   PairList& sp = sphere_pairs_;
@@ -949,12 +954,13 @@ void World::evaluate_contacts() {
   };
   const bool kernels = vector_kernels && !body_pair_damping && has_vector_kernels();
   const long n_sp = static_cast<long>(sp.size());
-  const long n_blocks = (n_sp + 3) / 4;
+  constexpr int kb = detail::kKernelBlock;
+  const long n_blocks = (n_sp + kb - 1) / kb;
   CLUMPDEM_PARALLEL_FOR(n_sp)
   for (long blk = 0; blk < n_blocks; ++blk) {
-   const long k0 = 4 * blk;
+   const long k0 = kb * blk;
    if (kernels && pair_block_law_[blk] >= 0) {
-    double torque_i[12], torque_j[12];
+    double torque_i[3 * kb], torque_j[3 * kb];
     const PairParams& pp = pair_table_[pair_block_law_[blk]];
     const detail::PairBlock block{&sp.key[k0],
                                   sphere_position_[0].data(),
@@ -971,10 +977,10 @@ void World::evaluate_contacts() {
                                   torque_j};
     const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
                               h, pp.clamp};
-    const int touching = detail::sphere_pairs4(block, law);
+    const unsigned touching = detail::sphere_pairs8(block, law);
     if (forces_scattered_)
-      for (int q = 0; q < 4; ++q) {
-        if (!(touching & (1 << q))) continue;
+      for (int q = 0; q < kb; ++q) {
+        if (!(touching & (1u << q))) continue;
         // The same sums as add_pair_force(), with the torques the kernel formed.
         const long k = k0 + q;
         const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
@@ -986,7 +992,7 @@ void World::evaluate_contacts() {
       }
     continue;
    }
-   for (long k = k0; k < std::min(k0 + 4, n_sp); ++k) {
+   for (long k = k0; k < std::min<long>(k0 + kb, n_sp); ++k) {
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];

@@ -17,6 +17,11 @@ target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
 # Passive OpenMP waiting: under ctest -j the threads tests share the cores with other tests,
 # and spinning threads would slow every test down (results do not depend on it).
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+# The vector-kernel test again with the kernels capped at AVX2, so that a machine with AVX-512
+# checks both instruction sets against the scalar path.
+add_test(NAME VectorKernels.MatchScalarBitForBit.avx2 COMMAND test_core --gtest_filter=VectorKernels.*)
+set_tests_properties(VectorKernels.MatchScalarBitForBit.avx2 PROPERTIES
+  ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;CLUMPDEM_VECTOR_KERNELS=avx2")
 
 # Geometry suites (issue 3), one executable each; every .cpp in the folder is part of it.
 foreach(suite mass mesh placement)

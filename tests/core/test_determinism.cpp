@@ -150,14 +150,16 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
   }
 }
 
-// The AVX2 kernels (World::vector_kernels: the body pass of plain spheres and the contact law
-// of sphere pairs between them) give the scalar path's trajectory bit for bit: a settling
-// lattice of 1 mm and 0.7 mm spheres, some of them starting without rotation, with a few
-// two-sphere clumps among them (so that some blocks of four take the scalar path) and a body
-// count that leaves a partial block; one thread (forces added by the contact loop) and two
-// (forces summed per body).
+// The vector kernels (World::vector_kernels, AVX-512 or AVX2: the body pass of plain
+// spheres and the contact law of sphere pairs between them) give the scalar path's
+// trajectory bit for bit: a settling lattice of 1 mm and 0.7 mm spheres, some of them
+// starting without rotation, with a few two-sphere clumps among them (so that some blocks of
+// eight take the scalar path) and a body count that leaves a partial block; one thread
+// (forces added by the contact loop) and two (forces summed per body). CTest runs it again
+// with CLUMPDEM_VECTOR_KERNELS=avx2.
 TEST(VectorKernels, MatchScalarBitForBit) {
-  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 on this processor";
+  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 or AVX-512 on this processor";
+  std::printf("  [measured] vector kernels: %s\n", World::vector_kernel_isa().c_str());
   SceneMaterials m;
   auto ball = Template::sphere(1e-3, m.grain);
   const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
@@ -169,7 +171,7 @@ TEST(VectorKernels, MatchScalarBitForBit) {
     if (threads > 1 && !World::has_openmp()) continue;
     auto scalar = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
     auto vector = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
-    ASSERT_EQ(scalar->n_bodies() % 4, 1);
+    ASSERT_EQ(scalar->n_bodies() % 8, 1);
     scalar->vector_kernels = false;
     for (int k = 0; k < 4; ++k) {
       scalar->step(1000);

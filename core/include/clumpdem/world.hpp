@@ -91,12 +91,14 @@ class World {
   int threads = 1;
   // Whether the engine was built with OpenMP (otherwise threads > 1 is refused).
   static bool has_openmp();
-  // Whether step() may run the per-body pass of plain spheres four at a time in AVX2 kernels
-  // (when the processor has AVX2). The kernels do the scalar path's arithmetic operation for
-  // operation, so the trajectory is the same bit for bit either way; off is for testing that.
+  // Whether step() may run the per-body pass of plain spheres and the contact law of sphere
+  // pairs between them eight at a time in vector kernels (AVX-512 or AVX2, whichever the
+  // processor has). The kernels do the scalar path's arithmetic operation for operation, so
+  // the trajectory is the same bit for bit either way; off is for testing that.
   bool vector_kernels = true;
-  // Whether this processor and build have the AVX2 kernels.
+  // Whether this processor and build have the kernels, and which: "avx512", "avx2" or "".
   static bool has_vector_kernels();
+  static std::string vector_kernel_isa();
 
   // --- running -----------------------------------------------------------------------------
   void step(long n = 1);
@@ -249,8 +251,8 @@ class World {
   std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
   std::vector<Vec3> body_inertia_;
   std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
-  // Per block of four consecutive bodies (b = 4 k .. 4 k + 3): whether all four are plain
-  // spheres, for the vector kernels (set by prepare()).
+  // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres,
+  // for the vector kernels (set by prepare()).
   std::vector<std::uint8_t> plain_block_;
 
   // World-space spheres.
@@ -265,7 +267,7 @@ class World {
   // Per body, its sphere-pair entries ((pair << 1) | 1 if the body is the pair's b side) and
   // its wall-pair entries, each in ascending pair order (CSR): the fixed summation order.
   std::vector<int> body_pair_first_, body_pair_entry_, body_wall_first_, body_wall_entry_;
-  // Per block of four sphere pairs (pairs 4 k .. 4 k + 3): the pair_table_ index when the vector
+  // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table_ index when the vector
   // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
   std::vector<int> pair_block_law_;
   bool spheres_are_bodies_ = false;  // every body a plain sphere: sphere s is body s

@@ -1,0 +1,195 @@
+// The kernels of sphere_kernels.hpp, written once over a vector "ISA" type S that supplies W
+// lanes of doubles and their operations (sphere_kernels_avx2.cpp: W = 4, AVX2;
+// sphere_kernels_avx512.cpp: W = 8, AVX-512). Included only by those files, each compiled for
+// its instruction set and inside a namespace of its own; it includes nothing, so that no
+// inline function shared with the rest of the program is compiled here with wider
+// instructions than the rest of the program may use.
+//
+// Every operation is the scalar path's (world.cpp's kick_drift(), accumulate_kick(),
+// leapfrog_isotropic(), sphere_contact() and slot update, contact_law.hpp's contact_law()),
+// in the same order and without fused multiply-adds; each branch there is a select here.
+// Vec3 arrays are read as they are stored (x y z x y z ...): W bodies are three registers
+// ("Flat"), on which the componentwise updates run directly; what mixes components runs on
+// transposed copies ("Soa": x, y, z of the W bodies).
+
+template <class S>
+struct Kernels {
+  using V = typename S::V;
+  using M = typename S::M;
+  using I = typename S::I;
+  using Flat = typename S::Flat;
+  using Soa = typename S::Soa;
+  static constexpr int W = S::W;
+
+  static Flat fadd(const Flat& a, const Flat& b) { return Flat{{S::add(a.r[0], b.r[0]), S::add(a.r[1], b.r[1]), S::add(a.r[2], b.r[2])}}; }
+  static Flat fsub(const Flat& a, const Flat& b) { return Flat{{S::sub(a.r[0], b.r[0]), S::sub(a.r[1], b.r[1]), S::sub(a.r[2], b.r[2])}}; }
+  static Flat fmul(const Flat& a, const Flat& b) { return Flat{{S::mul(a.r[0], b.r[0]), S::mul(a.r[1], b.r[1]), S::mul(a.r[2], b.r[2])}}; }
+  static Flat fmul(const Flat& a, V s) { return Flat{{S::mul(a.r[0], s), S::mul(a.r[1], s), S::mul(a.r[2], s)}}; }
+
+  static V dot(const Soa& a, const Soa& b) { return S::add(S::add(S::mul(a.x, b.x), S::mul(a.y, b.y)), S::mul(a.z, b.z)); }
+  static Soa cross(const Soa& a, const Soa& b) {
+    return Soa{S::sub(S::mul(a.y, b.z), S::mul(a.z, b.y)), S::sub(S::mul(a.z, b.x), S::mul(a.x, b.z)),
+               S::sub(S::mul(a.x, b.y), S::mul(a.y, b.x))};
+  }
+  static Soa add(const Soa& a, const Soa& b) { return Soa{S::add(a.x, b.x), S::add(a.y, b.y), S::add(a.z, b.z)}; }
+  static Soa sub(const Soa& a, const Soa& b) { return Soa{S::sub(a.x, b.x), S::sub(a.y, b.y), S::sub(a.z, b.z)}; }
+  static Soa scale(V s, const Soa& a) { return Soa{S::mul(s, a.x), S::mul(s, a.y), S::mul(s, a.z)}; }
+  static Soa neg(const Soa& a) { return Soa{S::neg(a.x), S::neg(a.y), S::neg(a.z)}; }
+  static Soa select(M m, const Soa& yes, const Soa& no) {
+    return Soa{S::blend(m, yes.x, no.x), S::blend(m, yes.y, no.y), S::blend(m, yes.z, no.z)};
+  }
+  static Soa gather3(const double* base, I index) {
+    const I i3 = S::times3(index);
+    return Soa{S::gather(base, i3), S::gather(base + 1, i3), S::gather(base + 2, i3)};
+  }
+
+  // 1 / sqrt(x) as inverse_sqrt_near_one() in world.cpp: 1 - e (1/2 - 3/8 e) when
+  // |e| = |x - 1| < 1e-6, else the division.
+  static V inverse_sqrt_near_one(V x) {
+    const V one = S::set1(1.0);
+    const V e = S::sub(x, one);
+    const V series = S::sub(one, S::mul(e, S::sub(S::set1(0.5), S::mul(S::set1(0.375), e))));
+    return S::blend(S::lt(S::abs(e), S::set1(1e-6)), series, S::div(one, S::sqrt(x)));
+  }
+  // |q|^2 as Eigen forms it for a Vector4d, in two lanes: (w^2 + y^2) + (x^2 + z^2).
+  static V norm_sq(V w, V x, V y, V z) {
+    return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
+  }
+
+  // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
+  static double kick_drift(const SphereBlock& p, const double gravity[3], double h, bool second_kick) {
+    const V hh = S::set1(0.5 * h), hv = S::set1(h);
+    const Flat g = S::spread3(gravity);
+    const Flat im = S::spread(p.inv_mass), ii = S::spread(p.inv_inertia);
+    const Flat f = S::load3(p.force), t = S::load3(p.torque);
+    const Flat t_hh = fmul(t, hh);
+    // Second half kick of the previous step, then the first of this one: v, L.
+    const Flat a = fadd(fmul(f, im), g);
+    const Flat a_hh = fmul(a, hh);
+    Flat v = S::load3(p.velocity), l_now = S::load3(p.angular_momentum);
+    if (second_kick) {
+      v = fadd(v, a_hh);
+      l_now = fadd(l_now, t_hh);
+    }
+    v = fadd(v, a_hh);
+    S::store3(p.velocity, v);
+    const Flat l_half = fadd(l_now, t_hh);
+    S::store3(p.angular_momentum, l_half);
+    // Drift; the contact-law velocities at t + h.
+    const Flat x = fadd(S::load3(p.position), fmul(v, hv));
+    S::store3(p.position, x);
+    S::store3(p.sphere_position, x);
+    S::store3(p.contact_velocity, fadd(v, a_hh));
+    S::store3(p.contact_angular_velocity, fmul(fadd(l_half, t_hh), ii));
+    // Largest squared displacement since the rebuild.
+    const Flat d = fsub(x, S::load3(p.rebuild_position));
+    const Soa ds = S::transpose(fmul(d, d));
+    const double moved = S::hmax(S::add(S::add(ds.x, ds.y), ds.z));
+
+    // Bodies that turn (L(t) or L(t + h/2) non-zero) get the isotropic leapfrog; the others
+    // keep their quaternion. a = w(t) h / 4, b = w(t + h/2) h / 2, s = 1 / sqrt(1 + |a|^2),
+    // C = (1 - s b.a, s (b + b x a)), q <- C q / sqrt(|C|^2 |q|^2).
+    const unsigned turning = S::nonzero_bodies(l_now) | S::nonzero_bodies(l_half);
+    if (turning == 0) return moved;
+    const Soa av = S::transpose(fmul(fmul(l_now, ii), S::set1(0.25 * h)));
+    const Soa bv = S::transpose(fmul(fmul(l_half, ii), S::set1(0.5 * h)));
+    const V one = S::set1(1.0);
+    const V s = inverse_sqrt_near_one(S::add(one, dot(av, av)));
+    const Soa bxa = cross(bv, av);
+    const V c0 = S::sub(one, S::mul(s, dot(bv, av)));
+    const V c1 = S::mul(s, S::add(bv.x, bxa.x)), c2 = S::mul(s, S::add(bv.y, bxa.y)), c3 = S::mul(s, S::add(bv.z, bxa.z));
+    V q[4];
+    S::load_quats(p.orientation, q);
+    // quat_mul(C, q), term by term in types.hpp's order.
+    const V r0 = S::sub(S::sub(S::sub(S::mul(c0, q[0]), S::mul(c1, q[1])), S::mul(c2, q[2])), S::mul(c3, q[3]));
+    const V r1 = S::sub(S::add(S::add(S::mul(c0, q[1]), S::mul(c1, q[0])), S::mul(c2, q[3])), S::mul(c3, q[2]));
+    const V r2 = S::add(S::add(S::sub(S::mul(c0, q[2]), S::mul(c1, q[3])), S::mul(c2, q[0])), S::mul(c3, q[1]));
+    const V r3 = S::add(S::sub(S::add(S::mul(c0, q[3]), S::mul(c1, q[2])), S::mul(c2, q[1])), S::mul(c3, q[0]));
+    const V k = inverse_sqrt_near_one(S::mul(norm_sq(c0, c1, c2, c3), norm_sq(q[0], q[1], q[2], q[3])));
+    const V out[4] = {S::mul(r0, k), S::mul(r1, k), S::mul(r2, k), S::mul(r3, k)};
+    S::store_quats(p.orientation, out, turning);
+    return moved;
+  }
+
+  // The sphere-pair slot update of the W pairs at `p`; returns the touching mask.
+  static unsigned pairs(const PairBlock& p, const PairLaw& law) {
+    const V zero = S::zero(), one = S::set1(1.0);
+    const I keys = S::load_keys(p.key);
+    const I si = S::hi32(keys), sj = S::lo32(keys);
+    // Geometry: overlap and unit normal from i to j.
+    const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
+    const V ri = S::gather(p.sphere_radius, si), rj = S::gather(p.sphere_radius, sj);
+    const Soa d = sub(xj, xi);
+    const V reach = S::add(ri, rj);
+    const V dist_sq = dot(d, d);
+    const M near = S::ngt(dist_sq, S::mul(S::mul(reach, reach), S::set1(1.0 + 1e-9)));
+    const V dist = S::sqrt(dist_sq);
+    const V overlap = S::sub(reach, dist);
+    const M touch = S::mand(near, S::gt(overlap, zero));
+    const unsigned bits = S::bits(touch);
+    for (int k = 0; k < W; ++k) p.touching[k] = static_cast<std::uint8_t>((bits >> k) & 1u);
+    const Soa none{zero, zero, zero};
+    if (bits == 0) {
+      S::store3(p.xi, S::untranspose(none));
+      return 0;
+    }
+    const Soa n = select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)},
+                         Soa{zero, zero, one});
+    // Contact point, effective mass and radius, the relative surface velocity (j's minus i's;
+    // a plain sphere's centre is its body's position).
+    const Soa point = add(xi, scale(S::sub(ri, S::mul(S::set1(0.5), overlap)), n));
+    const I ba = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
+    const I bb = p.sphere_body ? S::gather_int(p.sphere_body, sj) : sj;
+    const V m_star = S::div(one, S::add(S::gather(p.inv_mass, ba), S::gather(p.inv_mass, bb)));
+    const V r_star = S::div(S::mul(ri, rj), S::add(ri, rj));
+    const Soa arm_i = sub(point, xi), arm_j = sub(point, xj);
+    const Soa va = add(gather3(p.contact_velocity, ba), cross(gather3(p.contact_angular_velocity, ba), arm_i));
+    const Soa vb = add(gather3(p.contact_velocity, bb), cross(gather3(p.contact_angular_velocity, bb), arm_j));
+    const Soa v = sub(vb, va);
+
+    // Normal force: Hertz spring and dashpot.
+    const V vn = dot(v, n);
+    const V root_rd = S::sqrt(S::mul(r_star, overlap));
+    const V s_n = S::mul(S::set1(2.0 * law.e_star), root_rd);
+    const V root_ms_n = S::sqrt(S::mul(m_star, s_n));
+    V fn = S::sub(S::mul(S::mul(S::set1(2.0 / 3.0), s_n), overlap),
+                  S::mul(S::mul(S::set1(2.0 * law.zeta_n), root_ms_n), vn));
+    if (law.clamp_normal_force) fn = S::blend(S::lt(fn, zero), zero, fn);
+    // Tangential history, rotated into the tangent plane with its magnitude kept.
+    Soa x = S::transpose(S::load3(p.xi));
+    const V xi_sq = dot(x, x);
+    const Soa xp = sub(x, scale(dot(x, n), n));
+    const V proj_sq = dot(xp, xp);
+    const Soa xr = select(S::gt(proj_sq, zero), scale(S::sqrt(S::div(xi_sq, proj_sq)), xp), xp);
+    x = select(S::gt(xi_sq, zero), xr, x);
+    const Soa vt = sub(v, scale(vn, n));
+    x = add(x, scale(S::set1(law.dt), vt));
+    // Mindlin spring and dashpot, the Coulomb cap.
+    const V s_t = S::mul(S::set1(8.0 * law.g_star), root_rd);
+    const V root_ms_t = law.tangential_root_ratio > 0.0 ? S::mul(S::set1(law.tangential_root_ratio), root_ms_n)
+                                                        : S::sqrt(S::mul(m_star, s_t));
+    Soa ft = sub(scale(S::neg(s_t), x), scale(S::mul(S::set1(2.0 * law.zeta_t), root_ms_t), vt));
+    const V cap = S::mul(S::set1(law.friction), S::abs(fn));
+    const V ft_sq = dot(ft, ft);
+    const M sliding = S::gt(ft_sq, S::mul(cap, cap));
+    if (S::bits(S::mand(sliding, touch)) != 0) {
+      const V ft_norm = S::sqrt(ft_sq);
+      const Soa capped = select(S::gt(ft_norm, zero), scale(S::div(cap, ft_norm), ft), none);
+      const Soa nc = neg(capped);
+      const Soa spring =
+          select(S::gt(s_t, zero), Soa{S::div(nc.x, s_t), S::div(nc.y, s_t), S::div(nc.z, s_t)}, none);
+      ft = select(sliding, capped, ft);
+      x = select(sliding, spring, x);
+    }
+    const Soa force = add(scale(fn, n), ft);
+
+    // The slots: touching pairs get the new values, the others zeros; and the torques about
+    // the two centres, (p - c_i) x (-F) and (p - c_j) x F, for the caller's sums.
+    S::store3(p.xi, S::untranspose(select(touch, x, none)));
+    S::store3(p.force, S::untranspose(select(touch, force, none)));
+    S::store3(p.point, S::untranspose(select(touch, point, none)));
+    S::store3(p.torque_i, S::untranspose(cross(arm_i, neg(force))));
+    S::store3(p.torque_j, S::untranspose(cross(arm_j, force)));
+    return bits;
+  }
+};
