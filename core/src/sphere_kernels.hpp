@@ -48,8 +48,10 @@ struct PairBlock {
   double* force;
   double* point;
   std::uint8_t* touching;
-  double* torque_i;  // out, 24 doubles: per pair, the torque of its force on i's body (about c_i)
-  double* torque_j;  // out, 24 doubles: the same on j's body (about c_j)
+  // Out, 24 doubles each: per pair q, the torque of its force on i's body (about c_i) and on
+  // j's (about c_j), x at [q], y at [8 + q], z at [16 + q].
+  double* torque_i;
+  double* torque_j;
 };
 // The contact-law parameters of the material pair (ContactInput's), and the time step.
 struct PairLaw {
@@ -69,7 +71,8 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
 // World::evaluate_contacts()'s sphere-sphere slot update (geometry, contact_law(), the slot's
 // force, point, history and touching flag) for the eight pairs, bit for bit. Returns a mask
 // with bit k set when pair k touches; the caller adds those forces (and torque_i, torque_j)
-// to the bodies. Slots that do not touch get touching = 0 and xi = 0.
+// to the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point
+// are not meaningful).
 unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
 
 namespace avx2 {

@@ -22,6 +22,7 @@ struct Avx2 {
     V x, y, z;
   };
 
+  static void store(double* p, V a) { _mm256_storeu_pd(p, a); }
   static V set1(double a) { return _mm256_set1_pd(a); }
   static V zero() { return _mm256_setzero_pd(); }
   static V add(V a, V b) { return _mm256_add_pd(a, b); }
@@ -135,9 +136,22 @@ unsigned sphere_pairs8(const PairBlock& b, const PairLaw& law) {
   hi.force += 12;
   hi.point += 12;
   hi.touching += 4;
-  hi.torque_i += 12;
-  hi.torque_j += 12;
-  return K::pairs(b, law) | (K::pairs(hi, law) << 4);
+  // The torques, three runs of eight, are written as two halves of three runs of four and
+  // interleaved here.
+  double ti[2][12], tj[2][12];
+  PairBlock lo = b;
+  lo.torque_i = ti[0];
+  lo.torque_j = tj[0];
+  hi.torque_i = ti[1];
+  hi.torque_j = tj[1];
+  const unsigned bits = K::pairs(lo, law) | (K::pairs(hi, law) << 4);
+  for (int h = 0; h < 2; ++h)
+    for (int c = 0; c < 3; ++c)
+      for (int q = 0; q < 4; ++q) {
+        b.torque_i[8 * c + 4 * h + q] = ti[h][4 * c + q];
+        b.torque_j[8 * c + 4 * h + q] = tj[h][4 * c + q];
+      }
+  return bits;
 }
 
 }  // namespace clumpdem::detail::avx2

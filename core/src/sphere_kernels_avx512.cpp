@@ -28,6 +28,7 @@ struct Avx512 {
     V x, y, z;
   };
 
+  static void store(double* p, V a) { _mm512_storeu_pd(p, a); }
   static V set1(double a) { return _mm512_set1_pd(a); }
   static V zero() { return _mm512_setzero_pd(); }
   static V add(V a, V b) { return _mm512_add_pd(a, b); }

@@ -38,6 +38,12 @@ struct Kernels {
   static Soa select(M m, const Soa& yes, const Soa& no) {
     return Soa{S::blend(m, yes.x, no.x), S::blend(m, yes.y, no.y), S::blend(m, yes.z, no.z)};
   }
+  // x, y, z of the W lanes as three runs of W doubles.
+  static void store_soa(double* p, const Soa& a) {
+    S::store(p, a.x);
+    S::store(p + W, a.y);
+    S::store(p + 2 * W, a.z);
+  }
   static Soa gather3(const double* base, I index) {
     const I i3 = S::times3(index);
     return Soa{S::gather(base, i3), S::gather(base + 1, i3), S::gather(base + 2, i3)};
@@ -185,11 +191,12 @@ struct Kernels {
 
     // The slots: touching pairs get the new values, the others zeros; and the torques about
     // the two centres, (p - c_i) x (-F) and (p - c_j) x F, for the caller's sums.
+    // (force and point of the others are left as computed: nothing reads them.)
     S::store3(p.xi, S::untranspose(select(touch, x, none)));
-    S::store3(p.force, S::untranspose(select(touch, force, none)));
-    S::store3(p.point, S::untranspose(select(touch, point, none)));
-    S::store3(p.torque_i, S::untranspose(cross(arm_i, neg(force))));
-    S::store3(p.torque_j, S::untranspose(cross(arm_j, force)));
+    S::store3(p.force, S::untranspose(force));
+    S::store3(p.point, S::untranspose(point));
+    store_soa(p.torque_i, cross(arm_i, neg(force)));
+    store_soa(p.torque_j, cross(arm_j, force));
     return bits;
   }
 };

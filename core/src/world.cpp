@@ -986,9 +986,9 @@ void World::evaluate_contacts() {
         const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
         const Vec3& f = sp.force[k];
         force_[a] += -f;
-        torque_[a] += Eigen::Map<const Vec3>(torque_i + 3 * q);
+        torque_[a] += Vec3(torque_i[q], torque_i[kb + q], torque_i[2 * kb + q]);
         force_[b] += f;
-        torque_[b] += Eigen::Map<const Vec3>(torque_j + 3 * q);
+        torque_[b] += Vec3(torque_j[q], torque_j[kb + q], torque_j[2 * kb + q]);
       }
     continue;
    }
