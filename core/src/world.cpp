@@ -404,8 +404,6 @@ void World::prepare() {
     for (int b = 0; b < n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(b));
     if (rebuild_due(moved)) rebuild_neighbors();
     evaluate_contacts();
-    if (!forces_scattered_)
-      for (int b = 0; b < n_bodies(); ++b) accumulate(b);
     forces_valid_ = true;
   }
   write_due_frames();
@@ -480,14 +478,12 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
 }
 
 // The per-body pass over block `block` (detail::kKernelBlock consecutive bodies): optionally the second
-// half kick of the previous step (accumulate_kick()), then kick_drift(); a block of plain
+// half kick of the previous step (second_half_kick()), then kick_drift(); a block of plain
 // spheres goes through the vector kernel when `kernels`. Returns the largest squared displacement.
 CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool second_kick, bool kernels) {
   constexpr int kb = detail::kKernelBlock;
   const int b0 = kb * block;
   if (kernels && plain_block_[block]) {
-    if (second_kick && !forces_scattered_)
-      for (int b = b0; b < b0 + kb; ++b) accumulate(b);
     const detail::SphereBlock blk{force_[b0].data(),
                                   torque_[b0].data(),
                                   &body_inv_mass_[b0],
@@ -504,15 +500,14 @@ CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool sec
   }
   double moved = 0.0;
   for (int b = b0; b < std::min(b0 + kb, n_bodies()); ++b) {
-    if (second_kick) accumulate_kick(b, h);
+    if (second_kick) second_half_kick(b, h);
     moved = std::max(moved, kick_drift(b, h));
   }
   return moved;
 }
 
-// Force and torque at t + h, then the second half kick: v(t + h), L(t + h), w(t + h).
-CLUMPDEM_BODY_STAGE void World::accumulate_kick(int b, double h) {
-  if (!forces_scattered_) accumulate(b);
+// The second half kick with the forces at t + h: v(t + h), L(t + h).
+CLUMPDEM_BODY_STAGE void World::second_half_kick(int b, double h) {
   velocity_[b] += (force_[b] * body_inv_mass_[b] + gravity_) * (0.5 * h);
   const Vec3 l = angular_momentum_[b] + torque_[b] * (0.5 * h);
   angular_momentum_[b] = l;
@@ -571,7 +566,7 @@ void World::step(long n) {
       continue;
     }
     CLUMPDEM_PARALLEL_FOR(nb)
-    for (int b = 0; b < nb; ++b) accumulate_kick(b, h);
+    for (int b = 0; b < nb; ++b) second_half_kick(b, h);
     finish_step(h);
     stage_times_.bodies += seconds_since(t1);
     if (!writers_.empty()) {
@@ -785,8 +780,8 @@ void World::rebuild_neighbors() {
   }
   sort_keys(wall_keys, n_spheres(), scratch, count);
   wall_pairs_.replace_keys(wall_keys);
-  build_incidence();
   build_pair_blocks();
+  scatter_threads_ = 0;  // the scatter partition follows the new lists when next needed
 
   rebuild_position_ = position_;
   rebuild_orientation_ = orientation_;
@@ -818,29 +813,90 @@ void World::build_pair_blocks() {
   spheres_are_bodies_ = n_spheres() == n_bodies();
 }
 
-// Per body, its sphere-pair and wall-pair entries in ascending pair order (counting sort).
-void World::build_incidence() {
+// The partition scatter_forces() works by, for `threads` threads: consecutive body ranges, the
+// sphere and wall pairs whose (first) body lies in each (contiguous, as the lists are sorted
+// by sphere and so by body), and per range the pairs whose second body lies in it and first
+// body in an earlier range, in ascending order.
+void World::build_scatter_partition() {
+  const int nt = std::max(threads, 1);
   const int nb = n_bodies();
-  body_pair_first_.assign(nb + 1, 0);
-  for (std::uint64_t k : sphere_pairs_.key) {
-    ++body_pair_first_[sphere_body_[key_first(k)] + 1];
-    ++body_pair_first_[sphere_body_[key_second(k)] + 1];
+  scatter_body_.resize(nt + 1);
+  for (int t = 0; t <= nt; ++t) scatter_body_[t] = static_cast<int>(static_cast<long>(nb) * t / nt);
+  auto first_at = [&](const PairList& list, int body) {
+    const auto it = std::partition_point(list.key.begin(), list.key.end(),
+                                         [&](std::uint64_t k) { return sphere_body_[key_first(k)] < body; });
+    return static_cast<long>(it - list.key.begin());
+  };
+  scatter_pair_.resize(nt + 1);
+  scatter_wall_.resize(nt + 1);
+  for (int t = 0; t <= nt; ++t) {
+    scatter_pair_[t] = first_at(sphere_pairs_, scatter_body_[t]);
+    scatter_wall_[t] = first_at(wall_pairs_, scatter_body_[t]);
   }
-  for (int b = 0; b < nb; ++b) body_pair_first_[b + 1] += body_pair_first_[b];
-  body_pair_entry_.resize(2 * sphere_pairs_.size());
-  std::vector<int> fill(body_pair_first_.begin(), body_pair_first_.end() - 1);
-  for (std::size_t p = 0; p < sphere_pairs_.size(); ++p) {
-    const int e = static_cast<int>(p) << 1;
-    body_pair_entry_[fill[sphere_body_[key_first(sphere_pairs_.key[p])]]++] = e;
-    body_pair_entry_[fill[sphere_body_[key_second(sphere_pairs_.key[p])]]++] = e | 1;
+  auto range_of = [&](int body) {
+    return static_cast<int>(std::upper_bound(scatter_body_.begin(), scatter_body_.end(), body) - scatter_body_.begin()) - 1;
+  };
+  std::vector<std::vector<long>> cross(nt);
+  for (int t = 0; t < nt; ++t)
+    for (long k = scatter_pair_[t]; k < scatter_pair_[t + 1]; ++k) {
+      const int b = sphere_body_[key_second(sphere_pairs_.key[k])];
+      if (b >= scatter_body_[t + 1]) cross[range_of(b)].push_back(k);
+    }
+  scatter_cross_first_.assign(nt + 1, 0);
+  scatter_cross_.clear();
+  for (int t = 0; t < nt; ++t) {
+    std::sort(cross[t].begin(), cross[t].end());
+    scatter_cross_.insert(scatter_cross_.end(), cross[t].begin(), cross[t].end());
+    scatter_cross_first_[t + 1] = static_cast<long>(scatter_cross_.size());
   }
-  body_wall_first_.assign(nb + 1, 0);
-  for (std::uint64_t k : wall_pairs_.key) ++body_wall_first_[sphere_body_[key_first(k)] + 1];
-  for (int b = 0; b < nb; ++b) body_wall_first_[b + 1] += body_wall_first_[b];
-  body_wall_entry_.resize(wall_pairs_.size());
-  fill.assign(body_wall_first_.begin(), body_wall_first_.end() - 1);
-  for (std::size_t p = 0; p < wall_pairs_.size(); ++p)
-    body_wall_entry_[fill[sphere_body_[key_first(wall_pairs_.key[p])]]++] = static_cast<int>(p);
+  scatter_threads_ = nt;
+}
+
+// With several threads: the pair forces and torques in the slots added to the bodies, each
+// thread for its own body range, every body's terms in ascending pair order (sphere pairs,
+// then walls) from its external load: the sums, in the order, that the contact loop forms
+// itself with one thread.
+void World::scatter_forces() {
+  if (scatter_threads_ != std::max(threads, 1)) build_scatter_partition();
+  const int nt = scatter_threads_;
+  const PairList& sp = sphere_pairs_;
+  const PairList& wp = wall_pairs_;
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1 && n_bodies() >= kParallelMin)
+#endif
+  for (int t = 0; t < nt; ++t) {
+    const int b_end = scatter_body_[t + 1];
+    for (int b = scatter_body_[t]; b < b_end; ++b) {
+      force_[b] = external_loads_ ? external_force_[b] : Vec3::Zero();
+      torque_[b] = external_loads_ ? external_torque_[b] : Vec3::Zero();
+    }
+    // Earlier pairs (first body in an earlier range) reaching into this one.
+    for (long e = scatter_cross_first_[t]; e < scatter_cross_first_[t + 1]; ++e) {
+      const long k = scatter_cross_[e];
+      if (!sp.touching[k]) continue;
+      const int b = sphere_body_[key_second(sp.key[k])];
+      force_[b] += sp.force[k];
+      torque_[b] += (sp.point[k] - position_[b]).cross(sp.force[k]);
+    }
+    for (long k = scatter_pair_[t]; k < scatter_pair_[t + 1]; ++k) {
+      if (!sp.touching[k]) continue;
+      const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
+      const Vec3& f = sp.force[k];
+      const Vec3& p = sp.point[k];
+      force_[a] += -f;
+      torque_[a] += (p - position_[a]).cross(Vec3(-f));
+      if (b < b_end) {
+        force_[b] += f;
+        torque_[b] += (p - position_[b]).cross(f);
+      }
+    }
+    for (long k = scatter_wall_[t]; k < scatter_wall_[t + 1]; ++k) {
+      if (!wp.touching[k]) continue;
+      const int body = sphere_body_[key_first(wp.key[k])];
+      force_[body] += wp.force[k];
+      torque_[body] += (wp.point[k] - position_[body]).cross(wp.force[k]);
+    }
+  }
 }
 
 // A contact of member `local` of `body` at the surface point s (the point of its undeformed
@@ -926,10 +982,10 @@ void World::evaluate_contacts() {
   };
 
   // One thread: each pair adds its force and torque to its bodies as it goes, in ascending
-  // pair order (sphere pairs, then walls), starting from the external load: the same sums, in
-  // the same order, as accumulate() forms from the slots afterwards with several threads.
-  forces_scattered_ = threads == 1;
-  if (forces_scattered_) {
+  // pair order (sphere pairs, then walls), starting from the external load. Several: the
+  // pairs fill their slots in parallel, and scatter_forces() forms the same sums afterwards.
+  const bool scatter_inline = threads == 1;
+  if (scatter_inline) {
     if (external_loads_) {
       force_ = external_force_;
       torque_ = external_torque_;
@@ -978,7 +1034,7 @@ void World::evaluate_contacts() {
     const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
                               h, pp.clamp};
     const unsigned touching = detail::sphere_pairs8(block, law);
-    if (forces_scattered_)
+    if (scatter_inline)
       for (int q = 0; q < kb; ++q) {
         if (!(touching & (1u << q))) continue;
         // The same sums as add_pair_force(), with the torques the kernel formed.
@@ -1017,7 +1073,7 @@ void World::evaluate_contacts() {
     sp.force[k] = f;
     sp.point[k] = p;
     sp.touching[k] = 1;
-    if (forces_scattered_) add_pair_force(k, a, b);
+    if (scatter_inline) add_pair_force(k, a, b);
    }
   }
 
@@ -1048,38 +1104,12 @@ void World::evaluate_contacts() {
     wp.force[k] = f;
     wp.point[k] = p;
     wp.touching[k] = 1;
-    if (forces_scattered_) {
+    if (scatter_inline) {
       force_[body] += f;
       torque_[body] += (p - position_[body]).cross(f);
     }
   }
-}
-
-// Force and torque of one body: external load plus its touching pairs, in ascending pair
-// order (sphere pairs, then walls): the same sums whatever the number of threads.
-CLUMPDEM_BODY_STAGE void World::accumulate(int b) {
-  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-  if (external_loads_) {
-    f = external_force_[b];
-    t = external_torque_[b];
-  }
-  const Vec3 x = position_[b];
-  for (int e = body_pair_first_[b]; e < body_pair_first_[b + 1]; ++e) {
-    const int entry = body_pair_entry_[e];
-    const int k = entry >> 1;
-    if (!sphere_pairs_.touching[k]) continue;
-    const Vec3 fk = (entry & 1) ? sphere_pairs_.force[k] : Vec3(-sphere_pairs_.force[k]);
-    f += fk;
-    t += (sphere_pairs_.point[k] - x).cross(fk);
-  }
-  for (int e = body_wall_first_[b]; e < body_wall_first_[b + 1]; ++e) {
-    const int k = body_wall_entry_[e];
-    if (!wall_pairs_.touching[k]) continue;
-    f += wall_pairs_.force[k];
-    t += (wall_pairs_.point[k] - x).cross(wall_pairs_.force[k]);
-  }
-  force_[b] = f;
-  torque_[b] = t;
+  if (!scatter_inline) scatter_forces();
 }
 
 // ---------------------------------------------------------------------------------------------

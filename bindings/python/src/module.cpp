@@ -345,6 +345,9 @@ PYBIND11_MODULE(_core, m) {
            py::arg("threads") = 1)
       .def_readwrite("threads", &World::threads, "threads used by step() (OpenMP); results do not depend on it")
       .def_property_readonly_static("has_openmp", [](py::object) { return World::has_openmp(); })
+      .def_readwrite("vector_kernels", &World::vector_kernels,
+                     "whether plain spheres may use the AVX-512/AVX2 kernels (same results bit for bit)")
+      .def_property_readonly_static("vector_kernel_isa", [](py::object) { return World::vector_kernel_isa(); })
       .def_property_readonly("stage_times",
           [](const World& w) {
             const World::StageTimes& t = w.stage_times();

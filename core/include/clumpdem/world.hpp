@@ -188,12 +188,12 @@ class World {
   bool rebuild_due(double moved_sq) const;
   void finish_step(double h);
   void rebuild_neighbors();
-  void build_incidence();
+  void build_scatter_partition();
+  void scatter_forces();
   void build_pair_blocks();
   void evaluate_contacts();
-  void accumulate(int body);
   double kick_drift(int body, double h);
-  void accumulate_kick(int body, double h);
+  void second_half_kick(int body, double h);
   double kick_drift_block(int block, double h, bool second_kick, bool kernels);
   bool frame_due(double t) const;
   void write_due_frames();
@@ -234,9 +234,6 @@ class World {
   mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
   std::vector<Vec3> force_, torque_, external_force_, external_torque_;
-  // Whether evaluate_contacts() added the pair forces to force_ and torque_ itself (one thread)
-  // rather than leaving them in the pair slots for accumulate().
-  bool forces_scattered_ = false;
   bool external_loads_ = false;  // some body has a non-zero external load
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
@@ -264,9 +261,15 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
-  // Per body, its sphere-pair entries ((pair << 1) | 1 if the body is the pair's b side) and
-  // its wall-pair entries, each in ascending pair order (CSR): the fixed summation order.
-  std::vector<int> body_pair_first_, body_pair_entry_, body_wall_first_, body_wall_entry_;
+  // The partition scatter_forces() adds the pair forces to the bodies by, with several
+  // threads (build_scatter_partition()): thread t takes bodies [scatter_body_[t],
+  // scatter_body_[t + 1]), the sphere pairs [scatter_pair_[t], ..) and wall pairs
+  // [scatter_wall_[t], ..) whose first body is among them, and the earlier sphere pairs whose
+  // second body is among them (scatter_cross_, from scatter_cross_first_[t]). Built for
+  // scatter_threads_ threads (0: stale).
+  int scatter_threads_ = 0;
+  std::vector<int> scatter_body_;
+  std::vector<long> scatter_pair_, scatter_wall_, scatter_cross_first_, scatter_cross_;
   // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table_ index when the vector
   // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
   std::vector<int> pair_block_law_;
