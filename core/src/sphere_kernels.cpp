@@ -54,9 +54,14 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
 unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law) {
   return isa() == Isa::avx512 ? avx512::sphere_pairs8(block, law) : avx2::sphere_pairs8(block, law);
 }
+
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law) {
+  return isa() == Isa::avx512 ? avx512::sphere_walls8(block, law) : avx2::sphere_walls8(block, law);
+}
 #else
 double kick_drift_spheres8(const SphereBlock&, const double*, double, bool) { return 0.0; }
 unsigned sphere_pairs8(const PairBlock&, const PairLaw&) { return 0; }
+unsigned sphere_walls8(const WallBlock&, const PairLaw&) { return 0; }
 #endif
 
 }  // namespace clumpdem::detail

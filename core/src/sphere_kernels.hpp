@@ -53,6 +53,23 @@ struct PairBlock {
   double* torque_i;
   double* torque_j;
 };
+// kKernelBlock consecutive sphere-wall candidate pairs of plain spheres, all of one material
+// pair: as PairBlock, with the walls packed as 8 doubles each (point, normal, 2 unused).
+struct WallBlock {
+  const std::uint64_t* key;
+  const double* sphere_position;
+  const double* sphere_radius;
+  const int* sphere_body;  // null when sphere s is body s
+  const double* inv_mass;
+  const double* contact_velocity;
+  const double* contact_angular_velocity;
+  const double* wall;
+  double* xi;
+  double* force;
+  double* point;
+  std::uint8_t* touching;
+  double* torque;  // out, 24 doubles: x, y, z runs of the torque on each pair's body (about its centre)
+};
 // The contact-law parameters of the material pair (ContactInput's), and the time step.
 struct PairLaw {
   double e_star, g_star, zeta_n, zeta_t, friction, tangential_root_ratio, dt;
@@ -75,13 +92,18 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
 // are not meaningful).
 unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
 
+// The same for sphere-wall pairs (wall_contact() and the wall slot update).
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+
 namespace avx2 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
 unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
 }  // namespace avx2
 namespace avx512 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
 unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
 }  // namespace avx512
 
 }  // namespace clumpdem::detail

@@ -43,6 +43,7 @@ struct Avx2 {
   static I hi32(I k) { return _mm256_srli_epi64(k, 32); }
   static I lo32(I k) { return _mm256_and_si256(k, _mm256_set1_epi64x(0xffffffffll)); }
   static I times3(I i) { return _mm256_add_epi64(_mm256_slli_epi64(i, 1), i); }
+  static I times8(I i) { return _mm256_slli_epi64(i, 3); }
   static V gather(const double* base, I i) { return _mm256_i64gather_pd(base, i, 8); }
   static I gather_int(const int* base, I i) { return _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(base, i, 4)); }
 
@@ -151,6 +152,23 @@ unsigned sphere_pairs8(const PairBlock& b, const PairLaw& law) {
         b.torque_i[8 * c + 4 * h + q] = ti[h][4 * c + q];
         b.torque_j[8 * c + 4 * h + q] = tj[h][4 * c + q];
       }
+  return bits;
+}
+
+unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) {
+  WallBlock lo = b, hi = b;
+  double t[2][12];
+  lo.torque = t[0];
+  hi.key += 4;
+  hi.xi += 12;
+  hi.force += 12;
+  hi.point += 12;
+  hi.touching += 4;
+  hi.torque = t[1];
+  const unsigned bits = K::walls(lo, law) | (K::walls(hi, law) << 4);
+  for (int h = 0; h < 2; ++h)
+    for (int c = 0; c < 3; ++c)
+      for (int q = 0; q < 4; ++q) b.torque[8 * c + 4 * h + q] = t[h][4 * c + q];
   return bits;
 }
 

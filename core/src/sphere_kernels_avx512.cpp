@@ -49,6 +49,7 @@ struct Avx512 {
   static I hi32(I k) { return _mm512_srli_epi64(k, 32); }
   static I lo32(I k) { return _mm512_and_si512(k, _mm512_set1_epi64(0xffffffffll)); }
   static I times3(I i) { return _mm512_add_epi64(_mm512_slli_epi64(i, 1), i); }
+  static I times8(I i) { return _mm512_slli_epi64(i, 3); }
   static V gather(const double* base, I i) { return _mm512_i64gather_pd(i, base, 8); }
   static I gather_int(const int* base, I i) { return _mm512_cvtepi32_epi64(_mm512_i64gather_epi32(i, base, 4)); }
 
@@ -145,5 +146,7 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
 }
 
 unsigned sphere_pairs8(const PairBlock& b, const PairLaw& law) { return K::pairs(b, law); }
+
+unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) { return K::walls(b, law); }
 
 }  // namespace clumpdem::detail::avx512

@@ -62,6 +62,48 @@ struct Kernels {
     return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
   }
 
+  // contact_law() on the W lanes: overlap, unit normal n (from i to j), relative velocity v,
+  // R*, m*; x (the history, as stored) is updated; returns the force on j. `touch`: the lanes
+  // that count (the sliding branch is taken only when one of them slides).
+  static Soa contact(const PairLaw& law, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
+                     const Soa& none, Soa& x) {
+    const V zero = S::zero();
+    // Normal force: Hertz spring and dashpot.
+    const V vn = dot(v, n);
+    const V root_rd = S::sqrt(S::mul(r_star, overlap));
+    const V s_n = S::mul(S::set1(2.0 * law.e_star), root_rd);
+    const V root_ms_n = S::sqrt(S::mul(m_star, s_n));
+    V fn = S::sub(S::mul(S::mul(S::set1(2.0 / 3.0), s_n), overlap),
+                  S::mul(S::mul(S::set1(2.0 * law.zeta_n), root_ms_n), vn));
+    if (law.clamp_normal_force) fn = S::blend(S::lt(fn, zero), zero, fn);
+    // Tangential history, rotated into the tangent plane with its magnitude kept.
+    const V xi_sq = dot(x, x);
+    const Soa xp = sub(x, scale(dot(x, n), n));
+    const V proj_sq = dot(xp, xp);
+    const Soa xr = select(S::gt(proj_sq, zero), scale(S::sqrt(S::div(xi_sq, proj_sq)), xp), xp);
+    x = select(S::gt(xi_sq, zero), xr, x);
+    const Soa vt = sub(v, scale(vn, n));
+    x = add(x, scale(S::set1(law.dt), vt));
+    // Mindlin spring and dashpot, the Coulomb cap.
+    const V s_t = S::mul(S::set1(8.0 * law.g_star), root_rd);
+    const V root_ms_t = law.tangential_root_ratio > 0.0 ? S::mul(S::set1(law.tangential_root_ratio), root_ms_n)
+                                                        : S::sqrt(S::mul(m_star, s_t));
+    Soa ft = sub(scale(S::neg(s_t), x), scale(S::mul(S::set1(2.0 * law.zeta_t), root_ms_t), vt));
+    const V cap = S::mul(S::set1(law.friction), S::abs(fn));
+    const V ft_sq = dot(ft, ft);
+    const M sliding = S::gt(ft_sq, S::mul(cap, cap));
+    if (S::bits(S::mand(sliding, touch)) != 0) {
+      const V ft_norm = S::sqrt(ft_sq);
+      const Soa capped = select(S::gt(ft_norm, zero), scale(S::div(cap, ft_norm), ft), none);
+      const Soa nc = neg(capped);
+      const Soa spring =
+          select(S::gt(s_t, zero), Soa{S::div(nc.x, s_t), S::div(nc.y, s_t), S::div(nc.z, s_t)}, none);
+      ft = select(sliding, capped, ft);
+      x = select(sliding, spring, x);
+    }
+    return add(scale(fn, n), ft);
+  }
+
   // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
   static double kick_drift(const SphereBlock& p, const double gravity[3], double h, bool second_kick) {
     const V hh = S::set1(0.5 * h), hv = S::set1(h);
@@ -153,41 +195,8 @@ struct Kernels {
     const Soa vb = add(gather3(p.contact_velocity, bb), cross(gather3(p.contact_angular_velocity, bb), arm_j));
     const Soa v = sub(vb, va);
 
-    // Normal force: Hertz spring and dashpot.
-    const V vn = dot(v, n);
-    const V root_rd = S::sqrt(S::mul(r_star, overlap));
-    const V s_n = S::mul(S::set1(2.0 * law.e_star), root_rd);
-    const V root_ms_n = S::sqrt(S::mul(m_star, s_n));
-    V fn = S::sub(S::mul(S::mul(S::set1(2.0 / 3.0), s_n), overlap),
-                  S::mul(S::mul(S::set1(2.0 * law.zeta_n), root_ms_n), vn));
-    if (law.clamp_normal_force) fn = S::blend(S::lt(fn, zero), zero, fn);
-    // Tangential history, rotated into the tangent plane with its magnitude kept.
     Soa x = S::transpose(S::load3(p.xi));
-    const V xi_sq = dot(x, x);
-    const Soa xp = sub(x, scale(dot(x, n), n));
-    const V proj_sq = dot(xp, xp);
-    const Soa xr = select(S::gt(proj_sq, zero), scale(S::sqrt(S::div(xi_sq, proj_sq)), xp), xp);
-    x = select(S::gt(xi_sq, zero), xr, x);
-    const Soa vt = sub(v, scale(vn, n));
-    x = add(x, scale(S::set1(law.dt), vt));
-    // Mindlin spring and dashpot, the Coulomb cap.
-    const V s_t = S::mul(S::set1(8.0 * law.g_star), root_rd);
-    const V root_ms_t = law.tangential_root_ratio > 0.0 ? S::mul(S::set1(law.tangential_root_ratio), root_ms_n)
-                                                        : S::sqrt(S::mul(m_star, s_t));
-    Soa ft = sub(scale(S::neg(s_t), x), scale(S::mul(S::set1(2.0 * law.zeta_t), root_ms_t), vt));
-    const V cap = S::mul(S::set1(law.friction), S::abs(fn));
-    const V ft_sq = dot(ft, ft);
-    const M sliding = S::gt(ft_sq, S::mul(cap, cap));
-    if (S::bits(S::mand(sliding, touch)) != 0) {
-      const V ft_norm = S::sqrt(ft_sq);
-      const Soa capped = select(S::gt(ft_norm, zero), scale(S::div(cap, ft_norm), ft), none);
-      const Soa nc = neg(capped);
-      const Soa spring =
-          select(S::gt(s_t, zero), Soa{S::div(nc.x, s_t), S::div(nc.y, s_t), S::div(nc.z, s_t)}, none);
-      ft = select(sliding, capped, ft);
-      x = select(sliding, spring, x);
-    }
-    const Soa force = add(scale(fn, n), ft);
+    const Soa force = contact(law, overlap, n, v, r_star, m_star, touch, none, x);
 
     // The slots: touching pairs get the new values, the others zeros; and the torques about
     // the two centres, (p - c_i) x (-F) and (p - c_j) x F, for the caller's sums.
@@ -197,6 +206,40 @@ struct Kernels {
     S::store3(p.point, S::untranspose(point));
     store_soa(p.torque_i, cross(arm_i, neg(force)));
     store_soa(p.torque_j, cross(arm_j, force));
+    return bits;
+  }
+
+  // The sphere-wall slot update of the W pairs at `p` (world.cpp's wall_contact() and slot
+  // update: n the wall normal, R* the sphere radius, m* the body mass); returns the touching
+  // mask.
+  static unsigned walls(const WallBlock& p, const PairLaw& law) {
+    const V zero = S::zero(), one = S::set1(1.0);
+    const I keys = S::load_keys(p.key);
+    const I si = S::hi32(keys), wi8 = S::times8(S::lo32(keys));
+    const Soa xs = gather3(p.sphere_position, si);
+    const V rs = S::gather(p.sphere_radius, si);
+    const Soa wp{S::gather(p.wall, wi8), S::gather(p.wall + 1, wi8), S::gather(p.wall + 2, wi8)};
+    const Soa n{S::gather(p.wall + 3, wi8), S::gather(p.wall + 4, wi8), S::gather(p.wall + 5, wi8)};
+    const V overlap = S::sub(rs, dot(sub(xs, wp), n));
+    const M touch = S::gt(overlap, zero);
+    const unsigned bits = S::bits(touch);
+    for (int k = 0; k < W; ++k) p.touching[k] = static_cast<std::uint8_t>((bits >> k) & 1u);
+    const Soa none{zero, zero, zero};
+    if (bits == 0) {
+      S::store3(p.xi, S::untranspose(none));
+      return 0;
+    }
+    const Soa point = sub(xs, scale(S::sub(rs, S::mul(S::set1(0.5), overlap)), n));
+    const I body = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
+    const V m_star = S::div(one, S::gather(p.inv_mass, body));
+    const Soa arm = sub(point, xs);
+    const Soa v = add(gather3(p.contact_velocity, body), cross(gather3(p.contact_angular_velocity, body), arm));
+    Soa x = S::transpose(S::load3(p.xi));
+    const Soa force = contact(law, overlap, n, v, rs, m_star, touch, none, x);
+    S::store3(p.xi, S::untranspose(select(touch, x, none)));
+    S::store3(p.force, S::untranspose(force));
+    S::store3(p.point, S::untranspose(point));
+    store_soa(p.torque, cross(arm, force));
     return bits;
   }
 };

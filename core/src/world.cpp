@@ -809,6 +809,26 @@ void World::build_pair_blocks() {
     }
     if (ok) pair_block_law_[k / kb] = law;
   }
+  // The same for sphere-wall pairs; the walls packed for the kernel.
+  const std::size_t nw = wall_pairs_.size();
+  wall_block_law_.assign((nw + kb - 1) / kb, -1);
+  for (std::size_t k = 0; k + kb <= nw; k += kb) {
+    int law = -1;
+    bool ok = true;
+    for (std::size_t q = k; q < k + kb && ok; ++q) {
+      const int i = key_first(wall_pairs_.key[q]);
+      const int lq = sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material;
+      ok = body_plain_sphere_[sphere_body_[i]] && (law < 0 || lq == law);
+      law = lq;
+    }
+    if (ok) wall_block_law_[k / kb] = law;
+  }
+  wall_data_.assign(8 * walls_.size(), 0.0);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (int c = 0; c < 3; ++c) {
+      wall_data_[8 * w + c] = walls_[w].point[c];
+      wall_data_[8 * w + 3 + c] = walls_[w].normal[c];
+    }
   // Whether sphere s is body s throughout (every body a plain sphere).
   spheres_are_bodies_ = n_spheres() == n_bodies();
 }
@@ -1077,11 +1097,43 @@ void World::evaluate_contacts() {
    }
   }
 
-  // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass.
+  // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
+  // of plain spheres of one material pair through the vector kernel, as above.
   PairList& wp = wall_pairs_;
   const long n_wp = static_cast<long>(wp.size());
+  const long n_wall_blocks = (n_wp + kb - 1) / kb;
   CLUMPDEM_PARALLEL_FOR(n_wp)
-  for (long k = 0; k < n_wp; ++k) {
+  for (long blk = 0; blk < n_wall_blocks; ++blk) {
+   const long k0 = kb * blk;
+   if (kernels && wall_block_law_[blk] >= 0) {
+    double torque[3 * kb];
+    const PairParams& pp = pair_table_[wall_block_law_[blk]];
+    const detail::WallBlock block{&wp.key[k0],
+                                  sphere_position_[0].data(),
+                                  sphere_radius_.data(),
+                                  spheres_are_bodies_ ? nullptr : sphere_body_.data(),
+                                  body_inv_mass_.data(),
+                                  contact_velocity_[0].data(),
+                                  contact_angular_velocity_[0].data(),
+                                  wall_data_.data(),
+                                  wp.xi[k0].data(),
+                                  wp.force[k0].data(),
+                                  wp.point[k0].data(),
+                                  &wp.touching[k0],
+                                  torque};
+    const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
+                              h, pp.clamp};
+    const unsigned touching = detail::sphere_walls8(block, law);
+    if (scatter_inline)
+      for (int q = 0; q < kb; ++q) {
+        if (!(touching & (1u << q))) continue;
+        const int body = sphere_body_[key_first(wp.key[k0 + q])];
+        force_[body] += wp.force[k0 + q];
+        torque_[body] += Vec3(torque[q], torque[kb + q], torque[2 * kb + q]);
+      }
+    continue;
+   }
+   for (long k = k0; k < std::min<long>(k0 + kb, n_wp); ++k) {
     double overlap;
     const std::uint64_t key = wp.key[k];
     if (!wall_contact(key, overlap)) {
@@ -1108,6 +1160,7 @@ void World::evaluate_contacts() {
       force_[body] += f;
       torque_[body] += (p - position_[body]).cross(f);
     }
+   }
   }
   if (!scatter_inline) scatter_forces();
 }

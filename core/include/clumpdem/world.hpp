@@ -273,6 +273,8 @@ class World {
   // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table_ index when the vector
   // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
   std::vector<int> pair_block_law_;
+  std::vector<int> wall_block_law_;  // the same for blocks of sphere-wall pairs
+  std::vector<double> wall_data_;    // per wall: point, normal, 2 unused (the kernel's layout)
   bool spheres_are_bodies_ = false;  // every body a plain sphere: sphere s is body s
   StageTimes stage_times_;
   std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
