@@ -51,17 +51,26 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
                               : avx2::kick_drift_spheres8(block, gravity, h, second_kick);
 }
 
-unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law) {
-  return isa() == Isa::avx512 ? avx512::sphere_pairs8(block, law) : avx2::sphere_pairs8(block, law);
-}
-
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law) {
   return isa() == Isa::avx512 ? avx512::sphere_walls8(block, law) : avx2::sphere_walls8(block, law);
 }
+
+unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out) {
+  return isa() == Isa::avx512 ? avx512::sphere_pair_geometry8(block, first, out)
+                              : avx2::sphere_pair_geometry8(block, first, out);
+}
+
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
+  if (isa() == Isa::avx512)
+    avx512::sphere_pair_law8(arrays, law, pairs, offset);
+  else
+    avx2::sphere_pair_law8(arrays, law, pairs, offset);
+}
 #else
 double kick_drift_spheres8(const SphereBlock&, const double*, double, bool) { return 0.0; }
-unsigned sphere_pairs8(const PairBlock&, const PairLaw&) { return 0; }
 unsigned sphere_walls8(const WallBlock&, const PairLaw&) { return 0; }
+unsigned sphere_pair_geometry8(const PairBlock&, long, TouchingPairs&) { return 0; }
+void sphere_pair_law8(const PairBlock&, const PairLaw&, TouchingPairs&, int) {}
 #endif
 
 }  // namespace clumpdem::detail

@@ -1,6 +1,7 @@
-// Vector kernels for the two hot loops of World::step() on plain spheres (one sphere at the
-// COM, isotropic): the per-body pass and the contact law of sphere pairs, eight bodies or
-// pairs at a time. Private to the core: world.cpp calls them, nothing else.
+// Vector kernels for the hot loops of World::step() on plain spheres (one sphere at the
+// COM, isotropic): the per-body pass and the contact law of sphere-sphere and sphere-wall
+// pairs, eight bodies or pairs at a time. Private to the core: world.cpp calls them, nothing
+// else.
 //
 // Each kernel does exactly the arithmetic of the scalar path, operation for operation and
 // without fused multiply-adds, so that its results equal the scalar path's bit for bit (the
@@ -16,7 +17,7 @@ namespace clumpdem::detail {
 // Bodies and pairs per kernel call.
 constexpr int kKernelBlock = 8;
 
-// Eight consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
+// kKernelBlock consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
 // (Vec3 arrays as 24 doubles, quaternions as 32, per-body scalars as 8).
 struct SphereBlock {
   const double* force;
@@ -33,9 +34,9 @@ struct SphereBlock {
   double* orientation;
 };
 
-// Eight consecutive sphere-sphere candidate pairs between plain spheres, all of one material
-// pair: their keys, the World's sphere and body arrays (whole, indexed by the keys), and
-// their slots (at the first of the eight).
+// kKernelBlock consecutive sphere-sphere candidate pairs between plain spheres: their keys,
+// the World's sphere and body arrays (whole, indexed by the keys), and their slots (history
+// and touching flags, at the first of them; or, for the law pass, the whole history array).
 struct PairBlock {
   const std::uint64_t* key;
   const double* sphere_position;
@@ -45,13 +46,7 @@ struct PairBlock {
   const double* contact_velocity;
   const double* contact_angular_velocity;
   double* xi;
-  double* force;
-  double* point;
   std::uint8_t* touching;
-  // Out, 24 doubles each: per pair q, the torque of its force on i's body (about c_i) and on
-  // j's (about c_j), x at [q], y at [8 + q], z at [16 + q].
-  double* torque_i;
-  double* torque_j;
 };
 // kKernelBlock consecutive sphere-wall candidate pairs of plain spheres, all of one material
 // pair: as PairBlock, with the walls packed as 8 doubles each (point, normal, 2 unused).
@@ -85,25 +80,46 @@ const char* sphere_kernels_isa();
 // rebuild. Only when sphere_kernels_isa() is not empty.
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
 
-// World::evaluate_contacts()'s sphere-sphere slot update (geometry, contact_law(), the slot's
-// force, point, history and touching flag) for the eight pairs, bit for bit. Returns a mask
-// with bit k set when pair k touches; the caller adds those forces (and torque_i, torque_j)
-// to the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point
-// are not meaningful).
-unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
-
-// The same for sphere-wall pairs (wall_contact() and the wall slot update).
+// World::evaluate_contacts()'s sphere-wall slot update (wall_contact(), contact_law(), the
+// slot's force, point, history and touching flag) for the block's pairs, bit for bit. Returns
+// a mask with bit k set when pair k touches; the caller adds those forces (and `torque`) to
+// the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point are
+// not meaningful).
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+
+// The sphere-pair update in two passes, so that the contact law runs on full vectors of
+// touching pairs only: sphere_pair_geometry8() tests a block and appends its touching pairs
+// (pair index, key and geometry) to a TouchingPairs; sphere_pair_law8() evaluates entries
+// [offset, offset + 8) of it (all valid: the caller pads with copies of the last) and leaves
+// the results in its output columns; the caller copies them into the slots, in order.
+struct TouchingPairs {
+  static constexpr int kCapacity = 128 + kKernelBlock;  // one chunk of 128 pairs, and padding
+  int n = 0;
+  std::uint64_t key[kCapacity];
+  std::int64_t pair[kCapacity];
+  double d[3][kCapacity], dist[kCapacity], overlap[kCapacity], ri[kCapacity], rj[kCapacity];
+  // Outputs: force on j, contact point, new history, torques on i's and j's bodies.
+  double force[3][kCapacity], point[3][kCapacity], xi[3][kCapacity], torque_i[3][kCapacity],
+      torque_j[3][kCapacity];
+};
+// Geometry of the block's pairs (PairBlock: key, sphere_position, sphere_radius, xi and
+// touching at the block; first: the block's first pair index): sets the touching flags,
+// zeroes the history of pairs that came apart, appends the touching ones; returns their mask.
+unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
+// The law for entries [offset, offset + 8) (PairBlock: the whole arrays, xi at pair 0).
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
 
 namespace avx2 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
-unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
 }  // namespace avx2
 namespace avx512 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
-unsigned sphere_pairs8(const PairBlock& block, const PairLaw& law);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
 }  // namespace avx512
 
 }  // namespace clumpdem::detail

@@ -23,6 +23,26 @@ struct Avx2 {
   };
 
   static void store(double* p, V a) { _mm256_storeu_pd(p, a); }
+  static V load(const double* p) { return _mm256_loadu_pd(p); }
+  // The lanes of m, packed to the front, stored at dst.
+  static void compress(double* dst, M m, V v) {
+    double lanes[4];
+    _mm256_storeu_pd(lanes, v);
+    const unsigned b = bits(m);
+    int n = 0;
+    for (int k = 0; k < W; ++k)
+      if (b & (1u << k)) dst[n++] = lanes[k];
+  }
+  static void compress_keys(void* dst, M m, I v) {
+    std::uint64_t lanes[4];
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), v);
+    const unsigned b = bits(m);
+    std::uint64_t* out = static_cast<std::uint64_t*>(dst);
+    int n = 0;
+    for (int k = 0; k < W; ++k)
+      if (b & (1u << k)) out[n++] = lanes[k];
+  }
+  static I lane_index(long first) { return _mm256_add_epi64(_mm256_set1_epi64x(first), _mm256_setr_epi64x(0, 1, 2, 3)); }
   static V set1(double a) { return _mm256_set1_pd(a); }
   static V zero() { return _mm256_setzero_pd(); }
   static V add(V a, V b) { return _mm256_add_pd(a, b); }
@@ -130,31 +150,6 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
   return m0 > m1 ? m0 : m1;
 }
 
-unsigned sphere_pairs8(const PairBlock& b, const PairLaw& law) {
-  PairBlock hi = b;
-  hi.key += 4;
-  hi.xi += 12;
-  hi.force += 12;
-  hi.point += 12;
-  hi.touching += 4;
-  // The torques, three runs of eight, are written as two halves of three runs of four and
-  // interleaved here.
-  double ti[2][12], tj[2][12];
-  PairBlock lo = b;
-  lo.torque_i = ti[0];
-  lo.torque_j = tj[0];
-  hi.torque_i = ti[1];
-  hi.torque_j = tj[1];
-  const unsigned bits = K::pairs(lo, law) | (K::pairs(hi, law) << 4);
-  for (int h = 0; h < 2; ++h)
-    for (int c = 0; c < 3; ++c)
-      for (int q = 0; q < 4; ++q) {
-        b.torque_i[8 * c + 4 * h + q] = ti[h][4 * c + q];
-        b.torque_j[8 * c + 4 * h + q] = tj[h][4 * c + q];
-      }
-  return bits;
-}
-
 unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) {
   WallBlock lo = b, hi = b;
   double t[2][12];
@@ -170,6 +165,19 @@ unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) {
     for (int c = 0; c < 3; ++c)
       for (int q = 0; q < 4; ++q) b.torque[8 * c + 4 * h + q] = t[h][4 * c + q];
   return bits;
+}
+
+unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& out) {
+  PairBlock hi = b;
+  hi.key += 4;
+  hi.xi += 12;
+  hi.touching += 4;
+  return K::pair_geometry(b, first, out) | (K::pair_geometry(hi, first + 4, out) << 4);
+}
+
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
+  K::pair_law(arrays, law, pairs, offset);
+  K::pair_law(arrays, law, pairs, offset + 4);
 }
 
 }  // namespace clumpdem::detail::avx2

@@ -29,6 +29,11 @@ struct Avx512 {
   };
 
   static void store(double* p, V a) { _mm512_storeu_pd(p, a); }
+  static V load(const double* p) { return _mm512_loadu_pd(p); }
+  // The lanes of m, packed to the front, stored at dst (all W written: dst needs the room).
+  static void compress(double* dst, M m, V v) { _mm512_storeu_pd(dst, _mm512_maskz_compress_pd(m, v)); }
+  static void compress_keys(void* dst, M m, I v) { _mm512_storeu_si512(dst, _mm512_maskz_compress_epi64(m, v)); }
+  static I lane_index(long first) { return _mm512_add_epi64(_mm512_set1_epi64(first), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)); }
   static V set1(double a) { return _mm512_set1_pd(a); }
   static V zero() { return _mm512_setzero_pd(); }
   static V add(V a, V b) { return _mm512_add_pd(a, b); }
@@ -145,8 +150,14 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
   return K::kick_drift(b, gravity, h, second_kick);
 }
 
-unsigned sphere_pairs8(const PairBlock& b, const PairLaw& law) { return K::pairs(b, law); }
-
 unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) { return K::walls(b, law); }
+
+unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& out) {
+  return K::pair_geometry(b, first, out);
+}
+
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
+  K::pair_law(arrays, law, pairs, offset);
+}
 
 }  // namespace clumpdem::detail::avx512

@@ -159,12 +159,13 @@ struct Kernels {
     return moved;
   }
 
-  // The sphere-pair slot update of the W pairs at `p`; returns the touching mask.
-  static unsigned pairs(const PairBlock& p, const PairLaw& law) {
-    const V zero = S::zero(), one = S::set1(1.0);
+  // Pass 1 of the sphere pairs: geometry of the W pairs at `p` (first index `first`);
+  // touching flags set, history of pairs that came apart zeroed, the touching ones appended
+  // to `out`.
+  static unsigned pair_geometry(const PairBlock& p, long first, TouchingPairs& out) {
+    const V zero = S::zero();
     const I keys = S::load_keys(p.key);
     const I si = S::hi32(keys), sj = S::lo32(keys);
-    // Geometry: overlap and unit normal from i to j.
     const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
     const V ri = S::gather(p.sphere_radius, si), rj = S::gather(p.sphere_radius, sj);
     const Soa d = sub(xj, xi);
@@ -175,16 +176,42 @@ struct Kernels {
     const V overlap = S::sub(reach, dist);
     const M touch = S::mand(near, S::gt(overlap, zero));
     const unsigned bits = S::bits(touch);
-    for (int k = 0; k < W; ++k) p.touching[k] = static_cast<std::uint8_t>((bits >> k) & 1u);
-    const Soa none{zero, zero, zero};
-    if (bits == 0) {
-      S::store3(p.xi, S::untranspose(none));
-      return 0;
+    for (int k = 0; k < W; ++k) {
+      const bool now = (bits >> k) & 1u;
+      if (p.touching[k] && !now)
+        for (int c = 0; c < 3; ++c) p.xi[3 * k + c] = 0.0;
+      p.touching[k] = static_cast<std::uint8_t>(now);
     }
+    if (bits == 0) return 0;
+    const int at = out.n;
+    S::compress_keys(out.key + at, touch, keys);
+    S::compress_keys(out.pair + at, touch, S::lane_index(first));
+    S::compress(out.d[0] + at, touch, d.x);
+    S::compress(out.d[1] + at, touch, d.y);
+    S::compress(out.d[2] + at, touch, d.z);
+    S::compress(out.dist + at, touch, dist);
+    S::compress(out.overlap + at, touch, overlap);
+    S::compress(out.ri + at, touch, ri);
+    S::compress(out.rj + at, touch, rj);
+    out.n = at + __builtin_popcount(bits);
+    return bits;
+  }
+
+  // Pass 2: contact point, effective mass and radius, relative surface velocity (j's minus
+  // i's; a plain sphere's centre is its body's position) and the law, for entries
+  // [off, off + W) of `t`, all touching; results into t's output columns.
+  static void pair_law(const PairBlock& p, const PairLaw& law, TouchingPairs& t, int off) {
+    const V zero = S::zero(), one = S::set1(1.0);
+    const I keys = S::load_keys(t.key + off);
+    const I si = S::hi32(keys), sj = S::lo32(keys);
+    const I pair = S::load_keys(reinterpret_cast<const std::uint64_t*>(t.pair + off));
+    const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
+    const V ri = S::load(t.ri + off), rj = S::load(t.rj + off);
+    const Soa d{S::load(t.d[0] + off), S::load(t.d[1] + off), S::load(t.d[2] + off)};
+    const V dist = S::load(t.dist + off), overlap = S::load(t.overlap + off);
+    const Soa none{zero, zero, zero};
     const Soa n = select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)},
                          Soa{zero, zero, one});
-    // Contact point, effective mass and radius, the relative surface velocity (j's minus i's;
-    // a plain sphere's centre is its body's position).
     const Soa point = add(xi, scale(S::sub(ri, S::mul(S::set1(0.5), overlap)), n));
     const I ba = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
     const I bb = p.sphere_body ? S::gather_int(p.sphere_body, sj) : sj;
@@ -194,19 +221,19 @@ struct Kernels {
     const Soa va = add(gather3(p.contact_velocity, ba), cross(gather3(p.contact_angular_velocity, ba), arm_i));
     const Soa vb = add(gather3(p.contact_velocity, bb), cross(gather3(p.contact_angular_velocity, bb), arm_j));
     const Soa v = sub(vb, va);
-
-    Soa x = S::transpose(S::load3(p.xi));
-    const Soa force = contact(law, overlap, n, v, r_star, m_star, touch, none, x);
-
-    // The slots: touching pairs get the new values, the others zeros; and the torques about
-    // the two centres, (p - c_i) x (-F) and (p - c_j) x F, for the caller's sums.
-    // (force and point of the others are left as computed: nothing reads them.)
-    S::store3(p.xi, S::untranspose(select(touch, x, none)));
-    S::store3(p.force, S::untranspose(force));
-    S::store3(p.point, S::untranspose(point));
-    store_soa(p.torque_i, cross(arm_i, neg(force)));
-    store_soa(p.torque_j, cross(arm_j, force));
-    return bits;
+    Soa x = gather3(p.xi, pair);
+    const M all = S::gt(one, zero);
+    const Soa force = contact(law, overlap, n, v, r_star, m_star, all, none, x);
+    auto put = [&](double (&col)[3][TouchingPairs::kCapacity], const Soa& a) {
+      S::store(col[0] + off, a.x);
+      S::store(col[1] + off, a.y);
+      S::store(col[2] + off, a.z);
+    };
+    put(t.force, force);
+    put(t.point, point);
+    put(t.xi, x);
+    put(t.torque_i, cross(arm_i, neg(force)));
+    put(t.torque_j, cross(arm_j, force));
   }
 
   // The sphere-wall slot update of the W pairs at `p` (world.cpp's wall_contact() and slot

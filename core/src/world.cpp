@@ -1032,42 +1032,75 @@ void World::evaluate_contacts() {
   const long n_sp = static_cast<long>(sp.size());
   constexpr int kb = detail::kKernelBlock;
   const long n_blocks = (n_sp + kb - 1) / kb;
+  // Kernel blocks in two passes per chunk of blocks: the geometry of every candidate, then the
+  // law over the touching ones only, eight at a time, their results copied back (and, with
+  // one thread, added to the bodies) in pair order. A block of another material pair, or
+  // one for the scalar path, first finishes the touching pairs collected before it.
+  constexpr long chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
+  const long n_chunks = (n_blocks + chunk_blocks - 1) / chunk_blocks;
+  const detail::PairBlock arrays{nullptr,
+                                 sphere_position_.empty() ? nullptr : sphere_position_[0].data(),
+                                 sphere_radius_.data(),
+                                 spheres_are_bodies_ ? nullptr : sphere_body_.data(),
+                                 body_inv_mass_.data(),
+                                 contact_velocity_.empty() ? nullptr : contact_velocity_[0].data(),
+                                 contact_angular_velocity_.empty() ? nullptr : contact_angular_velocity_[0].data(),
+                                 sp.xi.empty() ? nullptr : sp.xi[0].data(),
+                                 nullptr};
   CLUMPDEM_PARALLEL_FOR(n_sp)
-  for (long blk = 0; blk < n_blocks; ++blk) {
-   const long k0 = kb * blk;
-   if (kernels && pair_block_law_[blk] >= 0) {
-    double torque_i[3 * kb], torque_j[3 * kb];
-    const PairParams& pp = pair_table_[pair_block_law_[blk]];
-    const detail::PairBlock block{&sp.key[k0],
-                                  sphere_position_[0].data(),
-                                  sphere_radius_.data(),
-                                  spheres_are_bodies_ ? nullptr : sphere_body_.data(),
-                                  body_inv_mass_.data(),
-                                  contact_velocity_[0].data(),
-                                  contact_angular_velocity_[0].data(),
-                                  sp.xi[k0].data(),
-                                  sp.force[k0].data(),
-                                  sp.point[k0].data(),
-                                  &sp.touching[k0],
-                                  torque_i,
-                                  torque_j};
+  for (long c = 0; c < n_chunks; ++c) {
+   detail::TouchingPairs t;
+   int t_law = -1;
+   auto finish = [&] {
+    const int n = t.n;
+    if (n == 0) return;
+    const int padded = (n + kb - 1) / kb * kb;
+    for (int e = n; e < padded; ++e) {
+      t.key[e] = t.key[n - 1];
+      t.pair[e] = t.pair[n - 1];
+      for (int q = 0; q < 3; ++q) t.d[q][e] = t.d[q][n - 1];
+      t.dist[e] = t.dist[n - 1];
+      t.overlap[e] = t.overlap[n - 1];
+      t.ri[e] = t.ri[n - 1];
+      t.rj[e] = t.rj[n - 1];
+    }
+    const PairParams& pp = pair_table_[t_law];
     const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
                               h, pp.clamp};
-    const unsigned touching = detail::sphere_pairs8(block, law);
-    if (scatter_inline)
-      for (int q = 0; q < kb; ++q) {
-        if (!(touching & (1u << q))) continue;
+    for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, t, off);
+    for (int e = 0; e < n; ++e) {
+      const long k = t.pair[e];
+      const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
+      sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
+      sp.force[k] = f;
+      sp.point[k] = Vec3(t.point[0][e], t.point[1][e], t.point[2][e]);
+      if (scatter_inline) {
         // The same sums as add_pair_force(), with the torques the kernel formed.
-        const long k = k0 + q;
         const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
-        const Vec3& f = sp.force[k];
         force_[a] += -f;
-        torque_[a] += Vec3(torque_i[q], torque_i[kb + q], torque_i[2 * kb + q]);
+        torque_[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
         force_[b] += f;
-        torque_[b] += Vec3(torque_j[q], torque_j[kb + q], torque_j[2 * kb + q]);
+        torque_[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
       }
-    continue;
-   }
+    }
+    t.n = 0;
+   };
+   for (long blk = c * chunk_blocks; blk < std::min(n_blocks, (c + 1) * chunk_blocks); ++blk) {
+    const long k0 = kb * blk;
+    const int law = kernels ? pair_block_law_[blk] : -1;
+    if (law >= 0) {
+      if (law != t_law) {
+        finish();
+        t_law = law;
+      }
+      detail::PairBlock block = arrays;
+      block.key = &sp.key[k0];
+      block.xi = sp.xi[k0].data();
+      block.touching = &sp.touching[k0];
+      detail::sphere_pair_geometry8(block, k0, t);
+      continue;
+    }
+    finish();
    for (long k = k0; k < std::min<long>(k0 + kb, n_sp); ++k) {
     Vec3 n;
     double overlap;
@@ -1095,6 +1128,8 @@ void World::evaluate_contacts() {
     sp.touching[k] = 1;
     if (scatter_inline) add_pair_force(k, a, b);
    }
+   }
+   finish();
   }
 
   // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
