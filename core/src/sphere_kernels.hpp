@@ -89,7 +89,7 @@ unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
 
 // The sphere-pair update in two passes, so that the contact law runs on full vectors of
 // touching pairs only: sphere_pair_geometry8() tests a block and appends its touching pairs
-// (pair index, key and geometry) to a TouchingPairs; sphere_pair_law8() evaluates entries
+// (pair index and key) to a TouchingPairs; sphere_pair_law8() evaluates entries
 // [offset, offset + 8) of it (all valid: the caller pads with copies of the last) and leaves
 // the results in its output columns; the caller copies them into the slots, in order.
 struct TouchingPairs {
@@ -97,7 +97,6 @@ struct TouchingPairs {
   int n = 0;
   std::uint64_t key[kCapacity];
   std::int64_t pair[kCapacity];
-  double d[3][kCapacity], dist[kCapacity], overlap[kCapacity], ri[kCapacity], rj[kCapacity];
   // Outputs: force on j, contact point, new history, torques on i's and j's bodies.
   double force[3][kCapacity], point[3][kCapacity], xi[3][kCapacity], torque_i[3][kCapacity],
       torque_j[3][kCapacity];

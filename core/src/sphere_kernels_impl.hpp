@@ -38,6 +38,22 @@ struct Kernels {
   static Soa select(M m, const Soa& yes, const Soa& no) {
     return Soa{S::blend(m, yes.x, no.x), S::blend(m, yes.y, no.y), S::blend(m, yes.z, no.z)};
   }
+  // The low bits of W bytes as a mask, and a mask as W bytes of 0 or 1 (4 at a time: the
+  // products below carry nothing between bytes).
+  static unsigned byte_bits(std::uint64_t bytes) {
+    unsigned m = 0;
+    for (int h = 0; h < W; h += 4) {
+      const std::uint32_t four = static_cast<std::uint32_t>(bytes >> (8 * h)) & 0x01010101u;
+      m |= ((four * 0x01020408u) >> 24 & 0xFu) << h;
+    }
+    return m;
+  }
+  static std::uint64_t bit_bytes(unsigned m) {
+    std::uint64_t bytes = 0;
+    for (int h = 0; h < W; h += 4)
+      bytes |= static_cast<std::uint64_t>(((m >> h) & 0xFu) * 0x00204081u & 0x01010101u) << (8 * h);
+    return bytes;
+  }
   // x, y, z of the W lanes as three runs of W doubles.
   static void store_soa(double* p, const Soa& a) {
     S::store(p, a.x);
@@ -176,24 +192,20 @@ struct Kernels {
     const V overlap = S::sub(reach, dist);
     const M touch = S::mand(near, S::gt(overlap, zero));
     const unsigned bits = S::bits(touch);
-    for (int k = 0; k < W; ++k) {
-      const bool now = (bits >> k) & 1u;
-      if (p.touching[k] && !now)
-        for (int c = 0; c < 3; ++c) p.xi[3 * k + c] = 0.0;
-      p.touching[k] = static_cast<std::uint8_t>(now);
-    }
+    // Touching flags, eight bytes at a time: the history of pairs that came apart is zeroed.
+    std::uint64_t flags = 0;
+    std::memcpy(&flags, p.touching, W);
+    const unsigned apart = byte_bits(flags) & ~bits;
+    if (apart != 0)
+      for (int k = 0; k < W; ++k)
+        if (apart & (1u << k))
+          for (int c = 0; c < 3; ++c) p.xi[3 * k + c] = 0.0;
+    flags = bit_bytes(bits);
+    std::memcpy(p.touching, &flags, W);
     if (bits == 0) return 0;
-    const int at = out.n;
-    S::compress_keys(out.key + at, touch, keys);
-    S::compress_keys(out.pair + at, touch, S::lane_index(first));
-    S::compress(out.d[0] + at, touch, d.x);
-    S::compress(out.d[1] + at, touch, d.y);
-    S::compress(out.d[2] + at, touch, d.z);
-    S::compress(out.dist + at, touch, dist);
-    S::compress(out.overlap + at, touch, overlap);
-    S::compress(out.ri + at, touch, ri);
-    S::compress(out.rj + at, touch, rj);
-    out.n = at + __builtin_popcount(bits);
+    S::compress_keys(out.key + out.n, touch, keys);
+    S::compress_keys(out.pair + out.n, touch, S::lane_index(first));
+    out.n += __builtin_popcount(bits);
     return bits;
   }
 
@@ -205,10 +217,12 @@ struct Kernels {
     const I keys = S::load_keys(t.key + off);
     const I si = S::hi32(keys), sj = S::lo32(keys);
     const I pair = S::load_keys(reinterpret_cast<const std::uint64_t*>(t.pair + off));
+    // The geometry again (the same operations as in pass 1, so the same values).
     const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
-    const V ri = S::load(t.ri + off), rj = S::load(t.rj + off);
-    const Soa d{S::load(t.d[0] + off), S::load(t.d[1] + off), S::load(t.d[2] + off)};
-    const V dist = S::load(t.dist + off), overlap = S::load(t.overlap + off);
+    const V ri = S::gather(p.sphere_radius, si), rj = S::gather(p.sphere_radius, sj);
+    const Soa d = sub(xj, xi);
+    const V dist = S::sqrt(dot(d, d));
+    const V overlap = S::sub(S::add(ri, rj), dist);
     const Soa none{zero, zero, zero};
     const Soa n = select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)},
                          Soa{zero, zero, one});

@@ -1058,11 +1058,6 @@ void World::evaluate_contacts() {
     for (int e = n; e < padded; ++e) {
       t.key[e] = t.key[n - 1];
       t.pair[e] = t.pair[n - 1];
-      for (int q = 0; q < 3; ++q) t.d[q][e] = t.d[q][n - 1];
-      t.dist[e] = t.dist[n - 1];
-      t.overlap[e] = t.overlap[n - 1];
-      t.ri[e] = t.ri[n - 1];
-      t.rj[e] = t.rj[n - 1];
     }
     const PairParams& pp = pair_table_[t_law];
     const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
