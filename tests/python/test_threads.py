@@ -1,13 +1,15 @@
-"""World(threads=...) gives the same trajectory bit for bit (issue 5), and stage timers add up."""
+"""World(threads=...) and World.vector_kernels give the same trajectory bit for bit (issue 5), and
+stage timers add up."""
 import numpy as np
 import pytest
 
 import clumpdem as cd
 
 
-def settle(threads):
+def settle(threads, vector_kernels=True):
     mat = cd.Material(young_modulus=1e7, poisson_ratio=0.3, density=2500.0, name="glass")
     w = cd.World(threads=threads)
+    w.vector_kernels = vector_kernels
     w.set_interaction(mat, mat, restitution=0.5, friction=0.5)
     a = 2.2e-3
     w.add_box(lower=(0, 0, 0), upper=(16 * a, 16 * a, 0.1), material=mat)
@@ -42,3 +44,14 @@ def test_threads_validated_and_stage_times():
     assert all(st[k] >= 0.0 for k in st) and st["bodies"] > 0.0 and st["contacts"] > 0.0
     w.reset_stage_times()
     assert w.stage_times["steps"] == 0
+
+
+def test_vector_kernels_bit_identical():
+    assert cd.World.vector_kernel_isa in ("avx512", "avx2", "")
+    if not cd.World.vector_kernel_isa:
+        pytest.skip("no AVX-512 or AVX2 here: the scalar path only")
+    scalar, vector = settle(1, vector_kernels=False), settle(1)
+    assert vector.vector_kernels and not scalar.vector_kernels
+    assert len(vector.contacts()["body"]) > 100
+    for name in ("body_position", "body_velocity", "body_orientation", "body_angular_velocity"):
+        assert np.array_equal(getattr(scalar, name), getattr(vector, name)), name
