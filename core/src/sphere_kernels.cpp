@@ -46,9 +46,10 @@ const char* sphere_kernels_isa() {
 }
 
 #ifdef CLUMPDEM_VECTOR_KERNELS
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick) {
-  return isa() == Isa::avx512 ? avx512::kick_drift_spheres8(block, gravity, h, second_kick)
-                              : avx2::kick_drift_spheres8(block, gravity, h, second_kick);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
+                           bool clear) {
+  return isa() == Isa::avx512 ? avx512::kick_drift_spheres8(block, gravity, h, second_kick, clear)
+                              : avx2::kick_drift_spheres8(block, gravity, h, second_kick, clear);
 }
 
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law) {
@@ -67,7 +68,7 @@ void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs
     avx2::sphere_pair_law8(arrays, law, pairs, offset);
 }
 #else
-double kick_drift_spheres8(const SphereBlock&, const double*, double, bool) { return 0.0; }
+double kick_drift_spheres8(const SphereBlock&, const double*, double, bool, bool) { return 0.0; }
 unsigned sphere_walls8(const WallBlock&, const PairLaw&) { return 0; }
 unsigned sphere_pair_geometry8(const PairBlock&, long, TouchingPairs&) { return 0; }
 void sphere_pair_law8(const PairBlock&, const PairLaw&, TouchingPairs&, int) {}

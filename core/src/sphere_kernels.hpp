@@ -20,8 +20,8 @@ constexpr int kKernelBlock = 8;
 // kKernelBlock consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
 // (Vec3 arrays as 24 doubles, quaternions as 32, per-body scalars as 8).
 struct SphereBlock {
-  const double* force;
-  const double* torque;
+  double* force;   // read, then zeroed when `clear` (the step's contact loop sums into it next)
+  double* torque;
   const double* inv_mass;
   const double* inv_inertia;
   const double* rebuild_position;
@@ -78,7 +78,8 @@ const char* sphere_kernels_isa();
 // kick_drift() of the eight bodies, preceded by the second half kick of the previous step
 // when `second_kick`; returns the largest of their squared displacements since the last
 // rebuild. Only when sphere_kernels_isa() is not empty.
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
+                           bool clear);
 
 // World::evaluate_contacts()'s sphere-wall slot update (wall_contact(), contact_law(), the
 // slot's force, point, history and touching flag) for the block's pairs, bit for bit. Returns
@@ -109,13 +110,15 @@ unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
 
 namespace avx2 {
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
+                           bool clear);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
 }  // namespace avx2
 namespace avx512 {
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
+                           bool clear);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);

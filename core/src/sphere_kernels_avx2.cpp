@@ -141,13 +141,13 @@ using K = Kernels<Avx2>;
 
 }  // namespace
 
-double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double h, bool second_kick) {
+double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double h, bool second_kick, bool clear) {
   SphereBlock hi{b.force + 12,        b.torque + 12,          b.inv_mass + 4,
                  b.inv_inertia + 4,   b.rebuild_position + 12, b.velocity + 12,
                  b.angular_momentum + 12, b.position + 12,    b.sphere_position + 12,
                  b.contact_velocity + 12, b.contact_angular_velocity + 12, b.orientation + 16};
-  const double m0 = K::kick_drift(b, gravity, h, second_kick);
-  const double m1 = K::kick_drift(hi, gravity, h, second_kick);
+  const double m0 = K::kick_drift(b, gravity, h, second_kick, clear);
+  const double m1 = K::kick_drift(hi, gravity, h, second_kick, clear);
   return m0 > m1 ? m0 : m1;
 }
 

@@ -147,8 +147,8 @@ using K = Kernels<Avx512>;
 
 }  // namespace
 
-double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double h, bool second_kick) {
-  return K::kick_drift(b, gravity, h, second_kick);
+double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double h, bool second_kick, bool clear) {
+  return K::kick_drift(b, gravity, h, second_kick, clear);
 }
 
 unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) { return K::walls(b, law); }

@@ -121,11 +121,16 @@ struct Kernels {
   }
 
   // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
-  static double kick_drift(const SphereBlock& p, const double gravity[3], double h, bool second_kick) {
+  static double kick_drift(const SphereBlock& p, const double gravity[3], double h, bool second_kick, bool clear) {
     const V hh = S::set1(0.5 * h), hv = S::set1(h);
     const Flat g = S::spread3(gravity);
     const Flat im = S::spread(p.inv_mass), ii = S::spread(p.inv_inertia);
     const Flat f = S::load3(p.force), t = S::load3(p.torque);
+    if (clear) {
+      const Flat none{{S::zero(), S::zero(), S::zero()}};
+      S::store3(p.force, none);
+      S::store3(p.torque, none);
+    }
     const Flat t_hh = fmul(t, hh);
     // Second half kick of the previous step, then the first of this one: v, L.
     const Flat a = fadd(fmul(f, im), g);

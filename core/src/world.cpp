@@ -477,9 +477,11 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
   return squared_displacement_since_rebuild(b);
 }
 
-// The per-body pass over block `block` (detail::kKernelBlock consecutive bodies): optionally the second
-// half kick of the previous step (second_half_kick()), then kick_drift(); a block of plain
-// spheres goes through the vector kernel when `kernels`. Returns the largest squared displacement.
+// The per-body pass over block `block` (detail::kKernelBlock consecutive bodies): optionally
+// the second half kick of the previous step (second_half_kick()), then kick_drift(); a block
+// of plain spheres goes through the vector kernel when `kernels`. Without external loads the
+// forces and torques, used up, are zeroed here, where they are at hand: the contact loop that
+// follows sums into them (forces_cleared_). Returns the largest squared displacement.
 CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool second_kick, bool kernels) {
   constexpr int kb = detail::kKernelBlock;
   const int b0 = kb * block;
@@ -496,12 +498,16 @@ CLUMPDEM_BODY_STAGE double World::kick_drift_block(int block, double h, bool sec
                                   contact_velocity_[b0].data(),
                                   contact_angular_velocity_[b0].data(),
                                   orientation_[b0].data()};
-    return detail::kick_drift_spheres8(blk, gravity_.data(), h, second_kick);
+    return detail::kick_drift_spheres8(blk, gravity_.data(), h, second_kick, !external_loads_);
   }
   double moved = 0.0;
   for (int b = b0; b < std::min(b0 + kb, n_bodies()); ++b) {
     if (second_kick) second_half_kick(b, h);
     moved = std::max(moved, kick_drift(b, h));
+    if (!external_loads_) {
+      force_[b].setZero();
+      torque_[b].setZero();
+    }
   }
   return moved;
 }
@@ -548,6 +554,7 @@ void World::step(long n) {
   double moved = 0.0;  // the largest squared displacement since the last rebuild
   CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
   for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, false, kernels));
+  forces_cleared_ = !external_loads_;
   stage_times_.bodies += seconds_since(t0);
   for (long s = 0; s < n; ++s) {
     // Neighbour lists when some member may have moved half the skin, then forces at t + h.
@@ -561,6 +568,7 @@ void World::step(long n) {
       moved = 0.0;
       CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
       for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, true, kernels));
+      forces_cleared_ = !external_loads_;
       finish_step(h);
       stage_times_.bodies += seconds_since(t1);
       continue;
@@ -579,6 +587,7 @@ void World::step(long n) {
       moved = 0.0;
       CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
       for (int k = 0; k < n_blocks; ++k) moved = std::max(moved, kick_drift_block(k, h, false, kernels));
+      forces_cleared_ = !external_loads_;
       stage_times_.bodies += seconds_since(t0);
     }
   }
@@ -833,10 +842,11 @@ void World::build_pair_blocks() {
   spheres_are_bodies_ = n_spheres() == n_bodies();
 }
 
-// The partition scatter_forces() works by, for `threads` threads: consecutive body ranges, the
+// The partition scatter_forces() works by: one range of consecutive bodies per thread, the
 // sphere and wall pairs whose (first) body lies in each (contiguous, as the lists are sorted
 // by sphere and so by body), and per range the pairs whose second body lies in it and first
-// body in an earlier range, in ascending order.
+// body in an earlier range, in ascending order. (Sixteen ranges per thread dealt out round
+// robin, and round-robin pieces of the pair loops, were slower here: 2026-12-13.)
 void World::build_scatter_partition() {
   const int nt = std::max(threads, 1);
   const int nb = n_bodies();
@@ -869,16 +879,16 @@ void World::build_scatter_partition() {
     scatter_cross_.insert(scatter_cross_.end(), cross[t].begin(), cross[t].end());
     scatter_cross_first_[t + 1] = static_cast<long>(scatter_cross_.size());
   }
-  scatter_threads_ = nt;
+  scatter_threads_ = std::max(threads, 1);
 }
 
-// With several threads: the pair forces and torques in the slots added to the bodies, each
-// thread for its own body range, every body's terms in ascending pair order (sphere pairs,
+// With several threads: the pair forces and torques in the slots added to the bodies, range by
+// range of bodies (scatter_body_), every body's terms in ascending pair order (sphere pairs,
 // then walls) from its external load: the sums, in the order, that the contact loop forms
 // itself with one thread.
 void World::scatter_forces() {
   if (scatter_threads_ != std::max(threads, 1)) build_scatter_partition();
-  const int nt = scatter_threads_;
+  const int nt = static_cast<int>(scatter_body_.size()) - 1;
   const PairList& sp = sphere_pairs_;
   const PairList& wp = wall_pairs_;
 #ifdef CLUMPDEM_OPENMP
@@ -886,7 +896,7 @@ void World::scatter_forces() {
 #endif
   for (int t = 0; t < nt; ++t) {
     const int b_end = scatter_body_[t + 1];
-    for (int b = scatter_body_[t]; b < b_end; ++b) {
+    for (int b = scatter_body_[t]; b < b_end && !forces_cleared_; ++b) {
       force_[b] = external_loads_ ? external_force_[b] : Vec3::Zero();
       torque_[b] = external_loads_ ? external_torque_[b] : Vec3::Zero();
     }
@@ -1005,7 +1015,7 @@ void World::evaluate_contacts() {
   // pair order (sphere pairs, then walls), starting from the external load. Several: the
   // pairs fill their slots in parallel, and scatter_forces() forms the same sums afterwards.
   const bool scatter_inline = threads == 1;
-  if (scatter_inline) {
+  if (scatter_inline && !forces_cleared_) {
     if (external_loads_) {
       force_ = external_force_;
       torque_ = external_torque_;
@@ -1193,6 +1203,7 @@ void World::evaluate_contacts() {
    }
   }
   if (!scatter_inline) scatter_forces();
+  forces_cleared_ = false;
 }
 
 // ---------------------------------------------------------------------------------------------

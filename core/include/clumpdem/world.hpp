@@ -235,6 +235,8 @@ class World {
   std::vector<Quat> orientation_;
   std::vector<Vec3> force_, torque_, external_force_, external_torque_;
   bool external_loads_ = false;  // some body has a non-zero external load
+  // Whether the body pass has zeroed force_ and torque_ for the contact loop to sum into.
+  bool forces_cleared_ = false;
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
@@ -262,10 +264,10 @@ class World {
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
   // The partition scatter_forces() adds the pair forces to the bodies by, with several
-  // threads (build_scatter_partition()): thread t takes bodies [scatter_body_[t],
-  // scatter_body_[t + 1]), the sphere pairs [scatter_pair_[t], ..) and wall pairs
-  // [scatter_wall_[t], ..) whose first body is among them, and the earlier sphere pairs whose
-  // second body is among them (scatter_cross_, from scatter_cross_first_[t]). Built for
+  // threads (build_scatter_partition()): range r takes bodies [scatter_body_[r],
+  // scatter_body_[r + 1]), the sphere pairs [scatter_pair_[r], ..) and wall pairs
+  // [scatter_wall_[r], ..) whose first body is among them, and the earlier sphere pairs whose
+  // second body is among them (scatter_cross_, from scatter_cross_first_[r]). Built for
   // scatter_threads_ threads (0: stale).
   int scatter_threads_ = 0;
   std::vector<int> scatter_body_;
