@@ -91,10 +91,11 @@ class World {
   int threads = 1;
   // Whether the engine was built with OpenMP (otherwise threads > 1 is refused).
   static bool has_openmp();
-  // Whether step() may run the per-body pass of plain spheres and the contact law of sphere
-  // pairs between them eight at a time in vector kernels (AVX-512 or AVX2, whichever the
-  // processor has). The kernels do the scalar path's arithmetic operation for operation, so
-  // the trajectory is the same bit for bit either way; off is for testing that.
+  // Whether step() may run the per-body pass of plain spheres and the contact law of their
+  // sphere-sphere and sphere-wall pairs eight at a time in vector kernels (AVX-512 or AVX2,
+  // whichever the processor has; CLUMPDEM_VECTOR_KERNELS=avx2|none caps it). The kernels do
+  // the scalar path's arithmetic operation for operation, so the trajectory is the same bit for
+  // bit either way; off is for testing that.
   bool vector_kernels = true;
   // Whether this processor and build have the kernels, and which: "avx512", "avx2" or "".
   static bool has_vector_kernels();
