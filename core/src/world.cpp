@@ -135,6 +135,8 @@ void World::set_interaction(const Material& a, const Material& b, const Interact
   interactions_[{ia, ib}] = interaction;
   scene_checked_ = false;
   forces_valid_ = false;
+  // A new material changes the pair table's layout, which the kernel blocks index.
+  neighbors_valid_ = false;
 }
 
 int World::add_plane(const Vec3& point, const Vec3& normal, const Material& material) {

@@ -181,3 +181,44 @@ TEST(VectorKernels, MatchScalarBitForBit) {
     expect_identical(*scalar, *vector);
   }
 }
+
+// A material first met in a set_interaction() call between steps changes the layout of the
+// material-pair table that the kernels' pair blocks index; the kernels must then use the new
+// layout. Layers of spheres of two materials settle; a third material is introduced mid-run (and a
+// changed interaction of the second with the first); the vector and scalar paths stay equal.
+TEST(VectorKernels, NewMaterialBetweenSteps) {
+  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 or AVX-512 on this processor";
+  SceneMaterials m;
+  const Material soft = Material::make(4e6, 0.25, 2500.0, "soft");
+  const Material extra = Material::make(2e7, 0.3, 3000.0, "extra");
+  auto make = [&](bool vector) {
+    auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
+    w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
+    w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
+    w->set_interaction(soft, soft, Interaction::from_restitution(0.6, 0.3));
+    w->set_interaction(soft, m.grain, Interaction::from_restitution(0.7, 0.4));
+    w->set_interaction(soft, m.wall, Interaction::from_restitution(0.6, 0.3));
+    const double a = 2.2e-3;
+    w->add_box(Vec3::Zero(), Vec3(12 * a, 12 * a, 0.2), m.wall);
+    auto hard_ball = Template::sphere(1e-3, m.grain), soft_ball = Template::sphere(1e-3, soft);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-0.01, 0.01);
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 12; ++j)
+        for (int i = 0; i < 12; ++i)
+          w->add_body(k % 2 ? soft_ball : hard_ball, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a),
+                      quat_identity(), Vec3(u(rng), u(rng), u(rng)));
+    w->set_dt(5e-6);
+    w->vector_kernels = vector;
+    return w;
+  };
+  auto scalar = make(false), vector = make(true);
+  for (World* w : {scalar.get(), vector.get()}) {
+    w->step(2000);
+    w->set_interaction(extra, m.grain, Interaction::from_restitution(0.5, 0.5));
+    w->set_interaction(soft, m.grain, Interaction::from_restitution(0.3, 0.8));
+    w->step(2000);
+  }
+  EXPECT_GT(vector->contacts().size(), 200u);
+  expect_identical(*scalar, *vector);
+}
