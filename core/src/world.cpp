@@ -391,12 +391,15 @@ void World::prepare() {
        << "); use a smaller dt, or set check_time_step = false to run beyond the bound on purpose";
     throw std::invalid_argument(os.str());
   }
-  // Blocks of plain spheres, for the vector kernels.
+  // Blocks of isotropic plain spheres, for the body kernel (a one-sphere template may carry an
+  // anisotropic inertia of the user's: the general leapfrog, on the scalar path).
   constexpr int kb = detail::kKernelBlock;
   plain_block_.assign((n_bodies() + kb - 1) / kb, 0);
-  for (int k = 0; kb * (k + 1) <= n_bodies(); ++k)
-    plain_block_[k] = std::all_of(body_plain_sphere_.begin() + kb * k, body_plain_sphere_.begin() + kb * (k + 1),
-                                  [](std::uint8_t plain) { return plain != 0; });
+  for (int k = 0; kb * (k + 1) <= n_bodies(); ++k) {
+    bool all = true;
+    for (int b = kb * k; b < kb * (k + 1) && all; ++b) all = body_plain_sphere_[b] && body_isotropic_[b];
+    plain_block_[k] = all;
+  }
   // Forces at the current state, for the first half kick.
   if (!forces_valid_) {
     contact_velocity_ = velocity_;

@@ -222,3 +222,22 @@ TEST(VectorKernels, NewMaterialBetweenSteps) {
   EXPECT_GT(vector->contacts().size(), 200u);
   expect_identical(*scalar, *vector);
 }
+
+// A one-sphere template with the sphere at its centre of mass but an inertia that is not
+// isotropic (given by the user) is not a plain sphere for the body kernel: it turns by the
+// general leapfrog. Every fifth body of a settling lattice is one; vector and scalar agree.
+TEST(VectorKernels, OneSphereAnisotropicBodies) {
+  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 or AVX-512 on this processor";
+  SceneMaterials m;
+  auto ball = Template::sphere(1e-3, m.grain);
+  MassProperties mp = MassProperties::solid_sphere(1e-3, m.grain.density);
+  mp.inertia = mp.inertia * Vec3(0.6, 1.0, 1.5).asDiagonal();
+  auto odd = Template::from_spheres({Vec3::Zero()}, {1e-3}, m.grain, mp);
+  auto scalar = lattice(m, ball, 12, 4, 2.2e-3, 0.01, 1, false, nullptr, 0, 0, odd, 5);
+  auto vector = lattice(m, ball, 12, 4, 2.2e-3, 0.01, 1, false, nullptr, 0, 0, odd, 5);
+  scalar->vector_kernels = false;
+  scalar->step(3000);
+  vector->step(3000);
+  EXPECT_GT(vector->contacts().size(), 200u);
+  expect_identical(*scalar, *vector);
+}

@@ -251,8 +251,8 @@ class World {
   std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
   std::vector<Vec3> body_inertia_;
   std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
-  // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres,
-  // for the vector kernels (set by prepare()).
+  // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres
+  // with isotropic inertia, for the body kernel (set by prepare()).
   std::vector<std::uint8_t> plain_block_;
 
   // World-space spheres.
