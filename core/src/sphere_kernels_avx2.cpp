@@ -24,16 +24,7 @@ struct Avx2 {
   };
 
   static void store(double* p, V a) { _mm256_storeu_pd(p, a); }
-  static V load(const double* p) { return _mm256_loadu_pd(p); }
   // The lanes of m, packed to the front, stored at dst.
-  static void compress(double* dst, M m, V v) {
-    double lanes[4];
-    _mm256_storeu_pd(lanes, v);
-    const unsigned b = bits(m);
-    int n = 0;
-    for (int k = 0; k < W; ++k)
-      if (b & (1u << k)) dst[n++] = lanes[k];
-  }
   static void compress_keys(void* dst, M m, I v) {
     std::uint64_t lanes[4];
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), v);
