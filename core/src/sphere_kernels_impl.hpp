@@ -5,7 +5,7 @@
 // inline function shared with the rest of the program is compiled here with wider
 // instructions than the rest of the program may use.
 //
-// Every operation is the scalar path's (world.cpp's kick_drift(), accumulate_kick(),
+// Every operation is the scalar path's (world.cpp's kick_drift(), second_half_kick(),
 // leapfrog_isotropic(), sphere_contact() and slot update, contact_law.hpp's contact_law()),
 // in the same order and without fused multiply-adds; each branch there is a select here.
 // Vec3 arrays are read as they are stored (x y z x y z ...): W bodies are three registers

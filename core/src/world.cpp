@@ -871,6 +871,7 @@ void World::build_scatter_partition() {
   auto range_of = [&](int body) {
     return static_cast<int>(std::upper_bound(scatter_body_.begin(), scatter_body_.end(), body) - scatter_body_.begin()) - 1;
   };
+  // Pairs are visited in ascending order, so each range's list comes out sorted.
   std::vector<std::vector<long>> cross(nt);
   for (int t = 0; t < nt; ++t)
     for (long k = scatter_pair_[t]; k < scatter_pair_[t + 1]; ++k) {
@@ -880,7 +881,6 @@ void World::build_scatter_partition() {
   scatter_cross_first_.assign(nt + 1, 0);
   scatter_cross_.clear();
   for (int t = 0; t < nt; ++t) {
-    std::sort(cross[t].begin(), cross[t].end());
     scatter_cross_.insert(scatter_cross_.end(), cross[t].begin(), cross[t].end());
     scatter_cross_first_[t + 1] = static_cast<long>(scatter_cross_.size());
   }
