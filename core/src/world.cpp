@@ -1254,4 +1254,16 @@ std::vector<ContactRecord> World::contacts() const {
   return out;
 }
 
+// The same contacts as contacts(), counted: touching pairs, sphere pairs of one body left out.
+ContactCounts World::count_contacts() const {
+  ContactCounts c;
+  for (std::size_t k = 0; k < sphere_pairs_.size(); ++k)
+    if (sphere_pairs_.touching[k] &&
+        sphere_body_[key_first(sphere_pairs_.key[k])] != sphere_body_[key_second(sphere_pairs_.key[k])])
+      ++c.sphere_sphere;
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k)
+    if (wall_pairs_.touching[k]) ++c.sphere_wall;
+  return c;
+}
+
 }  // namespace clumpdem

@@ -222,3 +222,31 @@ def test_run_releases_the_gil(soft, steel):
     th.join()
     # The main thread kept running while the world stepped.
     assert w.step_count == 200000 and len(ticks) > 20
+
+
+@pytest.mark.parametrize("clumps", [False, True])
+def test_contact_counts_match_contacts(clumps):
+    # The cheap count (no arrays built) against the arrays of contacts(), as the contacts come and go.
+    m = cd.Material(young_modulus=1e6, poisson_ratio=0.3, density=2500.0)
+    if clumps:
+        t = cd.Template.from_spheres([[-0.006, 0, 0], [0.006, 0, 0]], [0.01, 0.01], m, mass_from="naive_sum")
+    else:
+        t = cd.Template.sphere(radius=0.01, material=m)
+    w = cd.World()
+    w.set_interaction(m, m, restitution=0.5, friction=0.3)
+    w.add_box(lower=(0, 0, 0), upper=(0.1, 0.1, 0.5), material=m)
+    rng = np.random.default_rng(3)
+    for k in range(40):
+        w.add_body(t, position=(0.02 + 0.06 * (k % 2), 0.02 + 0.06 * (k // 2 % 2), 0.012 + 0.021 * (k // 4)),
+                   velocity=rng.uniform(-0.1, 0.1, 3))
+    assert w.contact_counts() == {"sphere_sphere": 0, "sphere_wall": 0}
+    seen = set()
+    for _ in range(30):
+        w.step(200)
+        c = w.contacts()
+        wall = c["wall"] >= 0
+        between = ~wall & (c["body"][:, 0] != c["body"][:, 1])
+        counts = w.contact_counts()
+        assert counts == {"sphere_sphere": int(between.sum()), "sphere_wall": int(wall.sum())}
+        seen.add((counts["sphere_sphere"] > 0, counts["sphere_wall"] > 0))
+    assert (True, True) in seen

@@ -457,5 +457,13 @@ PYBIND11_MODULE(_core, m) {
         out["normal"] = normal, out["overlap"] = overlap, out["force"] = force;
         return out;
       }, "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
-         "(on body a) (K, 3), overlap (K).");
+         "(on body a) (K, 3), overlap (K).")
+      .def("contact_counts", [](const World& w) {
+        const ContactCounts c = w.count_contacts();
+        py::dict out;
+        out["sphere_sphere"] = c.sphere_sphere;
+        out["sphere_wall"] = c.sphere_wall;
+        return out;
+      }, "Numbers of active contacts, without building contacts()'s arrays: sphere_sphere (sphere pairs of two "
+         "different bodies), sphere_wall.");
 }

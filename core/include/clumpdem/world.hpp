@@ -37,6 +37,12 @@ struct ContactRecord {
   Vec3 force;              // force on body_a, N (force . normal > 0 is compressive)
 };
 
+// How many contacts are active, as World::count_contacts() reports them.
+struct ContactCounts {
+  long sphere_sphere = 0;  // touching sphere pairs of two different bodies
+  long sphere_wall = 0;    // touching sphere-wall pairs
+};
+
 class World {
  public:
   explicit World(const Vec3& gravity = Vec3(0, 0, -9.81));
@@ -140,6 +146,9 @@ class World {
   double potential_energy() const;
   // Active contacts at the current state.
   std::vector<ContactRecord> contacts() const;
+  // The numbers of those contacts (sphere-sphere ones between different bodies, sphere-wall
+  // ones) without building the records.
+  ContactCounts count_contacts() const;
   // How many times the neighbour lists (and so the broadphase) were rebuilt.
   long neighbor_rebuilds() const { return rebuilds_; }
   // Candidate pairs in the neighbour lists: each is one sphere-sphere (or sphere-wall)
