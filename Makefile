@@ -31,4 +31,4 @@ benchmark: build
 	$(PY) scenarios/benchmarks/settle_spheres.py
 
 clean:
-	rm -rf $(BUILD) bindings/python/clumpdem/_core*.so
+	rm -rf $(BUILD) bindings/python/clumpdem/_*.so bindings/python/clumpdem/libclumpdem_core.so

@@ -1,7 +1,10 @@
 """clumpdem: discrete element method for rigid clumps of spheres.
 
 The compiled engine lives in ``clumpdem._core``; this package adds the Python conveniences
-(a progress bar for :meth:`World.run`). All quantities are SI (m, kg, s, N, rad).
+(a progress bar for :meth:`World.run`). The Bullet, ODE and HDF5 parts are the private modules
+``_bullet``, ``_ode`` and ``_hdf5``, which ``_core`` imports on first use (``World(broadphase=
+"bullet")``, ``World.record``, ``Template.save`` / ``load``), so ``import clumpdem`` maps none of
+their libraries. All quantities are SI (m, kg, s, N, rad).
 Arrays returned by :class:`World` and :class:`Template` properties are NumPy *copies*.
 """
 from __future__ import annotations

@@ -1,6 +1,11 @@
 // clumpdem._core: thin pybind11 bindings of the engine. Arrays returned are copies (NumPy
 // arrays owned by Python) unless stated otherwise; C++ exceptions keep their message
 // (std::invalid_argument -> ValueError, std::runtime_error -> RuntimeError).
+//
+// This module links the core alone. The Bullet and ODE broadphases and the HDF5 parts live
+// in the modules clumpdem._bullet, _ode and _hdf5 (bullet_module.cpp, ...), imported here on
+// first use and handing their objects over in capsules (handoff.hpp); so `import clumpdem`
+// maps none of those libraries.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -12,17 +17,12 @@
 #include <cstring>
 #include <optional>
 
-#include "clumpdem/bullet_broadphase.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
-#ifdef CLUMPDEM_HAVE_ODE
-#include "clumpdem/ode_broadphase.hpp"
-#endif
-#include "clumpdem/hdf5_writer.hpp"
 #include "clumpdem/template_builder.hpp"
-#include "clumpdem/template_file.hpp"
 #include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
+#include "handoff.hpp"
 
 namespace py = pybind11;
 using namespace clumpdem;
@@ -55,13 +55,17 @@ std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::a
   return out;
 }
 
+// A broadphase of a plugin module (which imports it on the first call).
+std::unique_ptr<BroadPhase> plugin_broadphase(const char* module, const std::string& name) {
+  return handoff::take<std::unique_ptr<BroadPhase>>(handoff::plugin(module).attr("make_broadphase")(name),
+                                                    handoff::broadphase);
+}
+
 std::unique_ptr<BroadPhase> make_broadphase(const std::string& name) {
-  if (name == "bullet" || name == "bullet_dbvt") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::dbvt);
-  if (name == "bullet_sap") return std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
+  if (name == "bullet" || name == "bullet_dbvt" || name == "bullet_sap") return plugin_broadphase("_bullet", name);
   if (name == "grid") return std::make_unique<GridBroadPhase>();
 #ifdef CLUMPDEM_HAVE_ODE
-  if (name == "ode" || name == "ode_hash") return std::make_unique<OdeBroadPhase>(OdeBroadPhase::Kind::hash);
-  if (name == "ode_sap") return std::make_unique<OdeBroadPhase>(OdeBroadPhase::Kind::sweep_and_prune);
+  if (name == "ode" || name == "ode_hash" || name == "ode_sap") return plugin_broadphase("_ode", name);
 #endif
   if (name == "brute_force") return std::make_unique<BruteForceBroadPhase>();
   fail("unknown broadphase '", name, "' (choose 'bullet', 'bullet_sap', 'grid', ",
@@ -307,9 +311,17 @@ PYBIND11_MODULE(_core, m) {
           },
           py::kw_only(), py::arg("radius"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
           "A clump approximating a sphere (the paper's P(dim, sparsity)).")
-      .def_static("load", [](const std::string& path) { return std::const_pointer_cast<Template>(load_template(path)); },
-                  py::arg("path"), "Reads a template file written by save().")
-      .def("save", [](const Template& t, const std::string& path) { save_template(t, path); }, py::arg("path"))
+      .def_static("load",
+          [](const std::string& path) {
+            return std::const_pointer_cast<Template>(handoff::take<TemplatePtr>(
+                handoff::plugin("_hdf5").attr("load_template")(path), handoff::template_));
+          },
+          py::arg("path"), "Reads a template file written by save().")
+      .def("save",
+          [](const std::shared_ptr<Template>& t, const std::string& path) {
+            handoff::plugin("_hdf5").attr("save_template")(handoff::give(TemplatePtr(t), handoff::template_), path);
+          },
+          py::arg("path"))
       .def("export_yade", [](const Template& t, const std::string& path) { write_yade_clumps(t, path); },
            py::arg("path"), "Member spheres for YADE's ymport.textClumps (x y z r clumpId).")
       .def("export_liggghts", [](const Template& t, const std::string& path) { write_liggghts_multisphere(t, path); },
@@ -398,7 +410,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })
       .def("record",
           [](World& w, const std::string& path, double every) {
-            w.add_writer(std::make_shared<Hdf5Writer>(path), every);
+            w.add_writer(handoff::take<std::shared_ptr<Writer>>(handoff::plugin("_hdf5").attr("make_writer")(path),
+                                                                handoff::writer),
+                         every);
           },
           py::arg("path"), py::kw_only(), py::arg("every"))
       .def("close", &World::close_writers, "Closes every recording (the files are complete afterwards).")
