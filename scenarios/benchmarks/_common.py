@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import random
 import resource
 import sys
 import time
-
-import numpy as np
 
 RADIUS = 1e-3
 SKIN = 2e-4   # as the peers' "neighbor 0.0002 bin"
@@ -73,13 +72,18 @@ def new_world(cd, mat, length: float, broadphase: str = "grid"):
 
 def fill_lattice(world, template, nx: int, nz: int, spacing: float, seed: int) -> None:
     """nx x nx x nz bodies of `template` at ((i, j, k) + 1/2) spacing, identity orientation,
-    velocity components uniform in [-0.01, 0.01] m/s (NumPy's default_rng(seed), x fastest)."""
-    rng = np.random.default_rng(seed)
+    velocity components uniform in [-0.01, 0.01] m/s, drawn body by body (i fastest, then j,
+    then k), x, y, z for each body, from Python's standard ``random.Random(seed)`` (Mersenne
+    Twister, ``uniform``). The case lets each code use its own generator; the standard one
+    keeps ``numpy.random`` (and the libcrypto it loads, about 3.5 MiB resident) out of the
+    process."""
+    rng = random.Random(seed)
     for k in range(nz):
         for j in range(nx):
             for i in range(nx):
                 pos = ((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing)
-                world.add_body(template, position=pos, velocity=rng.uniform(-0.01, 0.01, 3))
+                vel = (rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01))
+                world.add_body(template, position=pos, velocity=vel)
 
 
 def finish_setup(world) -> None:
@@ -102,11 +106,10 @@ def timed_loop(world, steps: int) -> float:
 
 
 def report(case: str, world, steps: int, loop: float, rss0: int, clumps: bool = False) -> None:
-    """The benchmark's lines. Contacts per sphere count sphere pairs of different bodies (no walls)."""
+    """The benchmark's lines. Contacts per sphere count sphere pairs of different bodies (no walls),
+    from ``World.contact_counts()`` (no arrays of the contacts are built)."""
     n = world.n_spheres
-    contacts = world.contacts()
-    between = (contacts["wall"] < 0) & (contacts["body"][:, 0] != contacts["body"][:, 1])
-    sphere_contacts = int(between.sum())
+    sphere_contacts = world.contact_counts()["sphere_sphere"]
     rss = peak_rss_bytes()
     threads = os.environ.get("OMP_NUM_THREADS")
     head = f"{case} N={n} steps={steps} broadphase={world.broadphase}"
