@@ -795,7 +795,7 @@ void World::rebuild_neighbors() {
   sort_keys(wall_keys, n_spheres(), scratch, count);
   wall_pairs_.replace_keys(wall_keys);
   build_pair_blocks();
-  scatter_threads_ = 0;  // the scatter partition follows the new lists when next needed
+  contact_ranges_ = 0;  // the contact partition follows the new lists when next needed
 
   rebuild_position_ = position_;
   rebuild_orientation_ = orientation_;
@@ -847,91 +847,56 @@ void World::build_pair_blocks() {
   spheres_are_bodies_ = n_spheres() == n_bodies();
 }
 
-// The partition scatter_forces() works by: one range of consecutive bodies per thread, the
-// sphere and wall pairs whose (first) body lies in each (contiguous, as the lists are sorted
-// by sphere and so by body), and per range the pairs whose second body lies in it and first
-// body in an earlier range, in ascending order. (Sixteen ranges per thread dealt out round
-// robin, and round-robin pieces of the pair loops, were slower here: 2026-12-13.)
-void World::build_scatter_partition() {
-  const int nt = std::max(threads, 1);
+// The partition the contact loop runs by (contact_ranges_ ranges; one per thread, or one
+// below kParallelMin bodies): range r takes the bodies [range_body_[r], range_body_[r + 1]),
+// the sphere pairs [range_pair_[r], ..) and wall pairs [range_wall_[r], ..) whose (first)
+// body is among them (contiguous, as the lists are sorted by sphere and so by body). A
+// sphere pair whose second body lies in a later range is a cross pair (cross_pair_, in
+// ascending order, so grouped by the range of its first body from cross_first_[r]); the
+// cross pairs reaching into range r are cross_in_[cross_in_first_[r] ..), indices into
+// cross_pair_, ascending. (Sixteen ranges per thread dealt out round robin were slower
+// here: 2026-12-13.)
+void World::build_contact_partition(int ranges) {
   const int nb = n_bodies();
-  scatter_body_.resize(nt + 1);
-  for (int t = 0; t <= nt; ++t) scatter_body_[t] = static_cast<int>(static_cast<long>(nb) * t / nt);
+  range_body_.resize(ranges + 1);
+  for (int r = 0; r <= ranges; ++r) range_body_[r] = static_cast<int>(static_cast<long>(nb) * r / ranges);
   auto first_at = [&](const PairList& list, int body) {
     const auto it = std::partition_point(list.key.begin(), list.key.end(),
                                          [&](std::uint64_t k) { return sphere_body_[key_first(k)] < body; });
     return static_cast<long>(it - list.key.begin());
   };
-  scatter_pair_.resize(nt + 1);
-  scatter_wall_.resize(nt + 1);
-  for (int t = 0; t <= nt; ++t) {
-    scatter_pair_[t] = first_at(sphere_pairs_, scatter_body_[t]);
-    scatter_wall_[t] = first_at(wall_pairs_, scatter_body_[t]);
+  range_pair_.resize(ranges + 1);
+  range_wall_.resize(ranges + 1);
+  for (int r = 0; r <= ranges; ++r) {
+    range_pair_[r] = first_at(sphere_pairs_, range_body_[r]);
+    range_wall_[r] = first_at(wall_pairs_, range_body_[r]);
   }
   auto range_of = [&](int body) {
-    return static_cast<int>(std::upper_bound(scatter_body_.begin(), scatter_body_.end(), body) - scatter_body_.begin()) - 1;
+    return static_cast<int>(std::upper_bound(range_body_.begin(), range_body_.end(), body) - range_body_.begin()) - 1;
   };
-  // Pairs are visited in ascending order, so each range's list comes out sorted.
-  std::vector<std::vector<long>> cross(nt);
-  for (int t = 0; t < nt; ++t)
-    for (long k = scatter_pair_[t]; k < scatter_pair_[t + 1]; ++k) {
+  // Pairs are visited in ascending order, so every list comes out sorted.
+  std::vector<std::vector<long>> in(ranges);
+  cross_pair_.clear();
+  cross_first_.assign(ranges + 1, 0);
+  for (int r = 0; r < ranges; ++r) {
+    for (long k = range_pair_[r]; k < range_pair_[r + 1]; ++k) {
       const int b = sphere_body_[key_second(sphere_pairs_.key[k])];
-      if (b >= scatter_body_[t + 1]) cross[range_of(b)].push_back(k);
+      if (b < range_body_[r + 1]) continue;
+      in[range_of(b)].push_back(static_cast<long>(cross_pair_.size()));
+      cross_pair_.push_back(k);
     }
-  scatter_cross_first_.assign(nt + 1, 0);
-  scatter_cross_.clear();
-  for (int t = 0; t < nt; ++t) {
-    scatter_cross_.insert(scatter_cross_.end(), cross[t].begin(), cross[t].end());
-    scatter_cross_first_[t + 1] = static_cast<long>(scatter_cross_.size());
+    cross_first_[r + 1] = static_cast<long>(cross_pair_.size());
   }
-  scatter_threads_ = std::max(threads, 1);
-}
-
-// With several threads: the pair forces and torques in the slots added to the bodies, range by
-// range of bodies (scatter_body_), every body's terms in ascending pair order (sphere pairs,
-// then walls) from its external load: the sums, in the order, that the contact loop forms
-// itself with one thread.
-void World::scatter_forces() {
-  if (scatter_threads_ != std::max(threads, 1)) build_scatter_partition();
-  const int nt = static_cast<int>(scatter_body_.size()) - 1;
-  const PairList& sp = sphere_pairs_;
-  const PairList& wp = wall_pairs_;
-#ifdef CLUMPDEM_OPENMP
-#pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1 && n_bodies() >= kParallelMin)
-#endif
-  for (int t = 0; t < nt; ++t) {
-    const int b_end = scatter_body_[t + 1];
-    for (int b = scatter_body_[t]; b < b_end && !forces_cleared_; ++b) {
-      force_[b] = external_loads_ ? external_force_[b] : Vec3::Zero();
-      torque_[b] = external_loads_ ? external_torque_[b] : Vec3::Zero();
-    }
-    // Earlier pairs (first body in an earlier range) reaching into this one.
-    for (long e = scatter_cross_first_[t]; e < scatter_cross_first_[t + 1]; ++e) {
-      const long k = scatter_cross_[e];
-      if (!sp.touching[k]) continue;
-      const int b = sphere_body_[key_second(sp.key[k])];
-      force_[b] += sp.force[k];
-      torque_[b] += (sp.point[k] - position_[b]).cross(sp.force[k]);
-    }
-    for (long k = scatter_pair_[t]; k < scatter_pair_[t + 1]; ++k) {
-      if (!sp.touching[k]) continue;
-      const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
-      const Vec3& f = sp.force[k];
-      const Vec3& p = sp.point[k];
-      force_[a] += -f;
-      torque_[a] += (p - position_[a]).cross(Vec3(-f));
-      if (b < b_end) {
-        force_[b] += f;
-        torque_[b] += (p - position_[b]).cross(f);
-      }
-    }
-    for (long k = scatter_wall_[t]; k < scatter_wall_[t + 1]; ++k) {
-      if (!wp.touching[k]) continue;
-      const int body = sphere_body_[key_first(wp.key[k])];
-      force_[body] += wp.force[k];
-      torque_[body] += (wp.point[k] - position_[body]).cross(wp.force[k]);
-    }
+  cross_in_first_.assign(ranges + 1, 0);
+  cross_in_.clear();
+  for (int r = 0; r < ranges; ++r) {
+    cross_in_.insert(cross_in_.end(), in[r].begin(), in[r].end());
+    cross_in_first_[r + 1] = static_cast<long>(cross_in_.size());
   }
+  cross_touching_.assign(cross_pair_.size(), 0);
+  cross_force_.resize(cross_pair_.size());
+  cross_point_.resize(cross_pair_.size());
+  contact_ranges_ = ranges;
 }
 
 // A contact of member `local` of `body` at the surface point s (the point of its undeformed
@@ -952,8 +917,13 @@ const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
   return pair_table_[mat_a * materials_.size() + mat_b];
 }
 
-// Hertz-Mindlin forces of every candidate pair; each pair writes only its own slot (force on
-// the b side, contact point, history), so the loop runs in parallel with the same result.
+// Hertz-Mindlin forces of every candidate pair, and their sums per body. Each range of bodies
+// (build_contact_partition(); one per thread) adds its pairs' forces and torques to its
+// bodies as it goes, every body's terms in ascending pair order (sphere pairs, then walls)
+// from its external load: the same sums, in the same order, whatever the number of threads.
+// A cross pair (second body in a later range) is evaluated first, by its first body's range,
+// and its result is then added by both ranges at its place in their order; every pair slot
+// (history, force, point) is written by one range only.
 void World::evaluate_contacts() {
   const double h = dt();
   auto surface_velocity = [&](int body, const Vec3& p) {
@@ -1016,102 +986,13 @@ void World::evaluate_contacts() {
     return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_.find(group)->second) : 1.0;
   };
 
-  // One thread: each pair adds its force and torque to its bodies as it goes, in ascending
-  // pair order (sphere pairs, then walls), starting from the external load. Several: the
-  // pairs fill their slots in parallel, and scatter_forces() forms the same sums afterwards.
-  const bool scatter_inline = threads == 1;
-  if (scatter_inline && !forces_cleared_) {
-    if (external_loads_) {
-      force_ = external_force_;
-      torque_ = external_torque_;
-    } else {
-      std::fill(force_.begin(), force_.end(), Vec3::Zero());
-      std::fill(torque_.begin(), torque_.end(), Vec3::Zero());
-    }
-  }
+  const int ranges = threads > 1 && n_bodies() >= kParallelMin ? threads : 1;
+  if (contact_ranges_ != ranges) build_contact_partition(ranges);
 
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
-  // Blocks of pairs between plain spheres of one material pair go through the vector
-  // kernel (the same arithmetic, bit for bit); with body-pair damping, whose share differs
-  // per pair, and elsewhere, pair by pair.
   PairList& sp = sphere_pairs_;
-  auto add_pair_force = [&](long k, int a, int b) {
-    const Vec3& f = sp.force[k];
-    const Vec3& p = sp.point[k];
-    force_[a] += -f;
-    torque_[a] += (p - position_[a]).cross(Vec3(-f));
-    force_[b] += f;
-    torque_[b] += (p - position_[b]).cross(f);
-  };
-  const bool kernels = vector_kernels && !body_pair_damping && has_vector_kernels();
-  const long n_sp = static_cast<long>(sp.size());
-  constexpr int kb = detail::kKernelBlock;
-  const long n_blocks = (n_sp + kb - 1) / kb;
-  // Kernel blocks in two passes per chunk of blocks: the geometry of every candidate, then the
-  // law over the touching ones only, eight at a time, their results copied back (and, with
-  // one thread, added to the bodies) in pair order. A block of another material pair, or
-  // one for the scalar path, first finishes the touching pairs collected before it.
-  constexpr long chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
-  const long n_chunks = (n_blocks + chunk_blocks - 1) / chunk_blocks;
-  const detail::PairBlock arrays{nullptr,
-                                 sphere_position_.empty() ? nullptr : sphere_position_[0].data(),
-                                 sphere_radius_.data(),
-                                 spheres_are_bodies_ ? nullptr : sphere_body_.data(),
-                                 body_inv_mass_.data(),
-                                 contact_velocity_.empty() ? nullptr : contact_velocity_[0].data(),
-                                 contact_angular_velocity_.empty() ? nullptr : contact_angular_velocity_[0].data(),
-                                 sp.xi.empty() ? nullptr : sp.xi[0].data(),
-                                 nullptr};
-  CLUMPDEM_PARALLEL_FOR(n_sp)
-  for (long c = 0; c < n_chunks; ++c) {
-   detail::TouchingPairs t;
-   int t_law = -1;
-   auto finish = [&] {
-    const int n = t.n;
-    if (n == 0) return;
-    const int padded = (n + kb - 1) / kb * kb;
-    for (int e = n; e < padded; ++e) {
-      t.key[e] = t.key[n - 1];
-      t.pair[e] = t.pair[n - 1];
-    }
-    const PairParams& pp = pair_table_[t_law];
-    const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
-                              h, pp.clamp};
-    for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, t, off);
-    for (int e = 0; e < n; ++e) {
-      const long k = t.pair[e];
-      const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
-      sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
-      sp.force[k] = f;
-      sp.point[k] = Vec3(t.point[0][e], t.point[1][e], t.point[2][e]);
-      if (scatter_inline) {
-        // The same sums as add_pair_force(), with the torques the kernel formed.
-        const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
-        force_[a] += -f;
-        torque_[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
-        force_[b] += f;
-        torque_[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
-      }
-    }
-    t.n = 0;
-   };
-   for (long blk = c * chunk_blocks; blk < std::min(n_blocks, (c + 1) * chunk_blocks); ++blk) {
-    const long k0 = kb * blk;
-    const int law = kernels ? pair_block_law_[blk] : -1;
-    if (law >= 0) {
-      if (law != t_law) {
-        finish();
-        t_law = law;
-      }
-      detail::PairBlock block = arrays;
-      block.key = &sp.key[k0];
-      block.xi = sp.xi[k0].data();
-      block.touching = &sp.touching[k0];
-      detail::sphere_pair_geometry8(block, k0, t);
-      continue;
-    }
-    finish();
-   for (long k = k0; k < std::min<long>(k0 + kb, n_sp); ++k) {
+  // The slot of pair k by the scalar path; false when it does not touch.
+  auto evaluate_pair = [&](long k) {
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];
@@ -1120,7 +1001,7 @@ void World::evaluate_contacts() {
         sp.touching[k] = 0;
         sp.xi[k].setZero();
       }
-      continue;
+      return false;
     }
     const int i = key_first(key), j = key_second(key);
     const int a = sphere_body_[i], b = sphere_body_[j];
@@ -1132,82 +1013,202 @@ void World::evaluate_contacts() {
     const ContactInput ci{pp.e_star, pp.g_star, r_star, m_star, pp.zeta_n * share, pp.zeta_t * share, pp.friction,
                           pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h,
                           pp.tangential_root_ratio};
-    const Vec3 f = evaluate_contact(ci, sp.xi[k]).force;
-    sp.force[k] = f;
+    sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
     sp.point[k] = p;
     sp.touching[k] = 1;
-    if (scatter_inline) add_pair_force(k, a, b);
-   }
-   }
-   finish();
-  }
-
-  // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
-  // of plain spheres of one material pair through the vector kernel, as above.
-  PairList& wp = wall_pairs_;
-  const long n_wp = static_cast<long>(wp.size());
-  const long n_wall_blocks = (n_wp + kb - 1) / kb;
-  CLUMPDEM_PARALLEL_FOR(n_wp)
-  for (long blk = 0; blk < n_wall_blocks; ++blk) {
-   const long k0 = kb * blk;
-   if (kernels && wall_block_law_[blk] >= 0) {
-    double torque[3 * kb];
-    const PairParams& pp = pair_table_[wall_block_law_[blk]];
-    const detail::WallBlock block{&wp.key[k0],
-                                  sphere_position_[0].data(),
-                                  sphere_radius_.data(),
-                                  spheres_are_bodies_ ? nullptr : sphere_body_.data(),
-                                  body_inv_mass_.data(),
-                                  contact_velocity_[0].data(),
-                                  contact_angular_velocity_[0].data(),
-                                  wall_data_.data(),
-                                  wp.xi[k0].data(),
-                                  wp.force[k0].data(),
-                                  wp.point[k0].data(),
-                                  &wp.touching[k0],
-                                  torque};
-    const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
-                              h, pp.clamp};
-    const unsigned touching = detail::sphere_walls8(block, law);
-    if (scatter_inline)
-      for (int q = 0; q < kb; ++q) {
-        if (!(touching & (1u << q))) continue;
-        const int body = sphere_body_[key_first(wp.key[k0 + q])];
-        force_[body] += wp.force[k0 + q];
-        torque_[body] += Vec3(torque[q], torque[kb + q], torque[2 * kb + q]);
+    return true;
+  };
+  // Cross pairs first, each by its first body's range, their results kept for both ranges.
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(ranges) if (ranges > 1)
+#endif
+  for (int r = 0; r < ranges; ++r)
+    for (long e = cross_first_[r]; e < cross_first_[r + 1]; ++e) {
+      const long k = cross_pair_[e];
+      cross_touching_[e] = evaluate_pair(k);
+      if (cross_touching_[e]) {
+        cross_force_[e] = sp.force[k];
+        cross_point_[e] = sp.point[k];
       }
-    continue;
-   }
-   for (long k = k0; k < std::min<long>(k0 + kb, n_wp); ++k) {
-    double overlap;
-    const std::uint64_t key = wp.key[k];
-    if (!wall_contact(key, overlap)) {
-      if (wp.touching[k]) {
-        wp.touching[k] = 0;
-        wp.xi[k].setZero();
-      }
-      continue;
     }
-    const int s = key_first(key);
-    const Wall& wall = walls_[key_second(key)];
-    const int body = sphere_body_[s];
-    const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
-    const PairParams& pp = pair_params(sphere_material_[s], wall.material);
-    const double share = damping_share(group_of_wall(key), sphere_radius_[s], overlap);
-    const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
-                          pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h,
-                          pp.tangential_root_ratio};
-    const Vec3 f = evaluate_contact(ci, wp.xi[k]).force;
-    wp.force[k] = f;
-    wp.point[k] = p;
-    wp.touching[k] = 1;
-    if (scatter_inline) {
+
+  // Blocks of pairs between plain spheres of one material pair go through the vector kernel
+  // (the same arithmetic, bit for bit); with body-pair damping, whose share differs per pair,
+  // and elsewhere, pair by pair.
+  const bool kernels = vector_kernels && !body_pair_damping && has_vector_kernels();
+  constexpr int kb = detail::kKernelBlock;
+  // Kernel blocks in two passes per chunk of up to chunk_blocks blocks: the geometry of every
+  // candidate, then the law over the touching ones only, eight at a time, their results
+  // copied back and added to the bodies in pair order. A block of another material pair, or
+  // one for the scalar path, first finishes the touching pairs collected before it.
+  constexpr int chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
+  const detail::PairBlock arrays{nullptr,
+                                 sphere_position_.empty() ? nullptr : sphere_position_[0].data(),
+                                 sphere_radius_.data(),
+                                 spheres_are_bodies_ ? nullptr : sphere_body_.data(),
+                                 body_inv_mass_.data(),
+                                 contact_velocity_.empty() ? nullptr : contact_velocity_[0].data(),
+                                 contact_angular_velocity_.empty() ? nullptr : contact_angular_velocity_[0].data(),
+                                 sp.xi.empty() ? nullptr : sp.xi[0].data(),
+                                 nullptr};
+  PairList& wp = wall_pairs_;
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(ranges) if (ranges > 1)
+#endif
+  for (int r = 0; r < ranges; ++r) {
+    const int b_end = range_body_[r + 1];
+    for (int b = range_body_[r]; b < b_end && !forces_cleared_; ++b) {
+      force_[b] = external_loads_ ? external_force_[b] : Vec3::Zero();
+      torque_[b] = external_loads_ ? external_torque_[b] : Vec3::Zero();
+    }
+    // Earlier ranges' cross pairs reaching into this one come first in its bodies' order.
+    for (long c = cross_in_first_[r]; c < cross_in_first_[r + 1]; ++c) {
+      const long e = cross_in_[c];
+      if (!cross_touching_[e]) continue;
+      const int b = sphere_body_[key_second(sp.key[cross_pair_[e]])];
+      force_[b] += cross_force_[e];
+      torque_[b] += (cross_point_[e] - position_[b]).cross(cross_force_[e]);
+    }
+    // The first body's terms of pair k; the second's too unless it is a cross pair.
+    auto add_pair = [&](long k, int a, int b) {
+      const Vec3& f = sp.force[k];
+      const Vec3& p = sp.point[k];
+      force_[a] += -f;
+      torque_[a] += (p - position_[a]).cross(Vec3(-f));
+      if (b < b_end) {
+        force_[b] += f;
+        torque_[b] += (p - position_[b]).cross(f);
+      }
+    };
+    auto scalar_pair = [&](long k) {
+      const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
+      if (b >= b_end ? sp.touching[k] != 0 : evaluate_pair(k)) add_pair(k, a, b);
+    };
+    detail::TouchingPairs t;
+    int t_law = -1, t_blocks = 0;
+    auto finish = [&] {
+      const int n = t.n;
+      t_blocks = 0;
+      if (n == 0) return;
+      const int padded = (n + kb - 1) / kb * kb;
+      for (int e = n; e < padded; ++e) {
+        t.key[e] = t.key[n - 1];
+        t.pair[e] = t.pair[n - 1];
+      }
+      const PairParams& pp = pair_table_[t_law];
+      const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
+                                h, pp.clamp};
+      for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, t, off);
+      for (int e = 0; e < n; ++e) {
+        const long k = t.pair[e];
+        const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
+        if (b >= b_end) {  // a cross pair: evaluated already; the kernel's result is discarded
+          add_pair(k, a, b);
+          continue;
+        }
+        // The same sums as add_pair(), with the torques the kernel formed.
+        const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
+        sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
+        sp.force[k] = f;
+        sp.point[k] = Vec3(t.point[0][e], t.point[1][e], t.point[2][e]);
+        force_[a] += -f;
+        torque_[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
+        force_[b] += f;
+        torque_[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
+      }
+      t.n = 0;
+    };
+    // Pairs [p0, p1): a scalar head up to the first whole block, whole blocks, a scalar tail.
+    const long p0 = range_pair_[r], p1 = range_pair_[r + 1];
+    long k = p0;
+    for (const long head = std::min(p1, (p0 + kb - 1) / kb * kb); k < head; ++k) scalar_pair(k);
+    for (; k + kb <= p1; k += kb) {
+      const int law = kernels ? pair_block_law_[k / kb] : -1;
+      if (law < 0) {
+        finish();
+        for (long q = k; q < k + kb; ++q) scalar_pair(q);
+        continue;
+      }
+      if (law != t_law || t_blocks == chunk_blocks) {
+        finish();
+        t_law = law;
+      }
+      // A cross pair in the block is evaluated again here (its touching flag rewritten with
+      // the same value, the history of a pair that came apart already zero) and then skipped.
+      detail::PairBlock block = arrays;
+      block.key = &sp.key[k];
+      block.xi = sp.xi[k].data();
+      block.touching = &sp.touching[k];
+      detail::sphere_pair_geometry8(block, k, t);
+      ++t_blocks;
+    }
+    finish();
+    for (; k < p1; ++k) scalar_pair(k);
+
+    // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
+    // of plain spheres of one material pair through the vector kernel, as above.
+    auto scalar_wall = [&](long q) {
+      double overlap;
+      const std::uint64_t key = wp.key[q];
+      if (!wall_contact(key, overlap)) {
+        if (wp.touching[q]) {
+          wp.touching[q] = 0;
+          wp.xi[q].setZero();
+        }
+        return;
+      }
+      const int s = key_first(key);
+      const Wall& wall = walls_[key_second(key)];
+      const int body = sphere_body_[s];
+      const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
+      const PairParams& pp = pair_params(sphere_material_[s], wall.material);
+      const double share = damping_share(group_of_wall(key), sphere_radius_[s], overlap);
+      const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
+                            pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h,
+                            pp.tangential_root_ratio};
+      const Vec3 f = evaluate_contact(ci, wp.xi[q]).force;
+      wp.force[q] = f;
+      wp.point[q] = p;
+      wp.touching[q] = 1;
       force_[body] += f;
       torque_[body] += (p - position_[body]).cross(f);
+    };
+    const long w0 = range_wall_[r], w1 = range_wall_[r + 1];
+    long q = w0;
+    for (const long head = std::min(w1, (w0 + kb - 1) / kb * kb); q < head; ++q) scalar_wall(q);
+    for (; q + kb <= w1; q += kb) {
+      const int law = kernels ? wall_block_law_[q / kb] : -1;
+      if (law < 0) {
+        for (long e = q; e < q + kb; ++e) scalar_wall(e);
+        continue;
+      }
+      double torque[3 * kb];
+      const PairParams& pp = pair_table_[law];
+      const detail::WallBlock block{&wp.key[q],
+                                    sphere_position_[0].data(),
+                                    sphere_radius_.data(),
+                                    spheres_are_bodies_ ? nullptr : sphere_body_.data(),
+                                    body_inv_mass_.data(),
+                                    contact_velocity_[0].data(),
+                                    contact_angular_velocity_[0].data(),
+                                    wall_data_.data(),
+                                    wp.xi[q].data(),
+                                    wp.force[q].data(),
+                                    wp.point[q].data(),
+                                    &wp.touching[q],
+                                    torque};
+      const detail::PairLaw wall_law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
+                                     h, pp.clamp};
+      const unsigned touching = detail::sphere_walls8(block, wall_law);
+      for (int e = 0; e < kb; ++e) {
+        if (!(touching & (1u << e))) continue;
+        const int body = sphere_body_[key_first(wp.key[q + e])];
+        force_[body] += wp.force[q + e];
+        torque_[body] += Vec3(torque[e], torque[kb + e], torque[2 * kb + e]);
+      }
     }
-   }
+    for (; q < w1; ++q) scalar_wall(q);
   }
-  if (!scatter_inline) scatter_forces();
   forces_cleared_ = false;
 }
 

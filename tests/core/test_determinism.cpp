@@ -52,28 +52,33 @@ std::unique_ptr<World> scene(const SceneMaterials& m) {
 // nx x nx x nz bodies of `tmpl` on a lattice of spacing `a` in a box, velocities U(-v, v),
 // angular velocities U(-100 v, 100 v); every `other_every`-th body (when > 0) is `other`
 // instead, every `small_every`-th (when > 0) is `small`, and every `still_every`-th (when > 0)
-// starts without rotation.
+// starts without rotation. `shuffled`: the sites are taken in a random order (so that body
+// numbers say nothing of position, and many pairs join bodies far apart in number).
 std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl, int nx, int nz, double a, double v,
                                int threads, bool pair_damping, const TemplatePtr& other = nullptr,
                                int other_every = 0, int still_every = 0, const TemplatePtr& small = nullptr,
-                               int small_every = 0) {
+                               int small_every = 0, bool shuffled = false) {
   auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
   w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
   w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
   w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-v, v);
-  int n = 0;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < nx; ++j)
-      for (int i = 0; i < nx; ++i, ++n) {
-        const Vec3 vel(u(rng), u(rng), u(rng)), omega = Vec3(u(rng), u(rng), u(rng)) * 100.0;
-        const bool is_other = other_every > 0 && n % other_every == other_every - 1;
-        const bool is_small = small_every > 0 && n % small_every == 1;
-        w->add_body(is_other ? other : is_small ? small : tmpl,
-                    Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(), vel,
-                    still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
-      }
+  std::vector<int> sites(nx * nx * nz);
+  for (int s = 0; s < static_cast<int>(sites.size()); ++s) sites[s] = s;
+  if (shuffled) {
+    std::mt19937_64 order(11);
+    for (int s = static_cast<int>(sites.size()) - 1; s > 0; --s)
+      std::swap(sites[s], sites[static_cast<int>(order() % static_cast<std::uint64_t>(s + 1))]);
+  }
+  for (int n = 0; n < static_cast<int>(sites.size()); ++n) {
+    const int i = sites[n] % nx, j = sites[n] / nx % nx, k = sites[n] / (nx * nx);
+    const Vec3 vel(u(rng), u(rng), u(rng)), omega = Vec3(u(rng), u(rng), u(rng)) * 100.0;
+    const bool is_other = other_every > 0 && n % other_every == other_every - 1;
+    const bool is_small = small_every > 0 && n % small_every == 1;
+    w->add_body(is_other ? other : is_small ? small : tmpl, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a),
+                quat_identity(), vel, still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
+  }
   w->set_dt(5e-6);
   w->threads = threads;
   w->body_pair_damping = pair_damping;
@@ -148,6 +153,28 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
     expect_identical(*worlds[0], *worlds[1]);
     expect_identical(*worlds[0], *worlds[2]);
   }
+}
+
+// Bodies numbered in random order: most pairs then join bodies of different threads' ranges
+// (cross pairs, evaluated before the rest and added by both ranges), in kernel blocks and on
+// the scalar path (a few two-sphere clumps mixed in); 1, 2 and 3 threads agree bit for bit.
+TEST(Determinism, ThreadCountWithBodiesInRandomOrder) {
+  if (!World::has_openmp()) GTEST_SKIP() << "built without OpenMP";
+  SceneMaterials m;
+  auto ball = Template::sphere(1e-3, m.grain);
+  const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
+  const std::vector<double> radii{0.6e-3, 0.6e-3};
+  auto dimer = Template::from_spheres(centers, radii, m.grain,
+                                      naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  std::vector<std::unique_ptr<World>> worlds;
+  for (int threads : {1, 2, 3}) {
+    worlds.push_back(lattice(m, ball, 16, 8, 2.2e-3, 0.01, threads, false, dimer, 29, 0, nullptr, 0, true));
+    worlds.back()->step(4000);
+  }
+  EXPECT_GT(worlds[0]->contacts().size(), 300u);
+  note("threads_shuffled_contacts", static_cast<double>(worlds[0]->contacts().size()));
+  expect_identical(*worlds[0], *worlds[1]);
+  expect_identical(*worlds[0], *worlds[2]);
 }
 
 // The vector kernels (World::vector_kernels, AVX-512 or AVX2: the body pass of plain

@@ -189,8 +189,7 @@ class World {
   bool rebuild_due(double moved_sq) const;
   void finish_step(double h);
   void rebuild_neighbors();
-  void build_scatter_partition();
-  void scatter_forces();
+  void build_contact_partition(int ranges);
   void build_pair_blocks();
   void evaluate_contacts();
   double kick_drift(int body, double h);
@@ -264,15 +263,18 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
-  // The partition scatter_forces() adds the pair forces to the bodies by, with several
-  // threads (build_scatter_partition()): range r takes bodies [scatter_body_[r],
-  // scatter_body_[r + 1]), the sphere pairs [scatter_pair_[r], ..) and wall pairs
-  // [scatter_wall_[r], ..) whose first body is among them, and the earlier sphere pairs whose
-  // second body is among them (scatter_cross_, from scatter_cross_first_[r]). Built for
-  // scatter_threads_ threads (0: stale).
-  int scatter_threads_ = 0;
-  std::vector<int> scatter_body_;
-  std::vector<long> scatter_pair_, scatter_wall_, scatter_cross_first_, scatter_cross_;
+  // The partition of the contact loop (build_contact_partition()): range r takes the bodies
+  // [range_body_[r], range_body_[r + 1]) and the sphere and wall pairs from range_pair_[r] and
+  // range_wall_[r] whose (first) body is among them. Cross pairs (second body in a later
+  // range): cross_pair_, grouped by range from cross_first_[r], with their last results
+  // (cross_touching_, cross_force_, cross_point_); those reaching into range r:
+  // cross_in_[cross_in_first_[r] ..), indices into cross_pair_. Built for contact_ranges_
+  // ranges (0: stale).
+  int contact_ranges_ = 0;
+  std::vector<int> range_body_;
+  std::vector<long> range_pair_, range_wall_, cross_pair_, cross_first_, cross_in_, cross_in_first_;
+  std::vector<std::uint8_t> cross_touching_;
+  std::vector<Vec3> cross_force_, cross_point_;
   // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table_ index when the vector
   // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
   std::vector<int> pair_block_law_;
