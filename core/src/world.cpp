@@ -702,8 +702,12 @@ void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
 void World::rebuild_neighbors() {
   auto t0 = Clock::now();
   const double sk = effective_skin();
+  // Pieces of the loops below, one per thread (each filling its own key list; the lists are
+  // joined and sorted, so the result does not depend on the split).
+  const int pieces = threads > 1 && n_bodies() >= kParallelMin ? threads : 1;
   // Body boxes, enlarged by half the skin on every side.
   boxes_.resize(n_bodies());
+  CLUMPDEM_PARALLEL_FOR(n_bodies())
   for (int b = 0; b < n_bodies(); ++b) {
     const int first = body_first_sphere_[b];
     const int count = templates_[body_template_[b]]->n_spheres();
@@ -725,40 +729,62 @@ void World::rebuild_neighbors() {
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(sphere_pairs_.size() + sphere_pairs_.size() / 4 + 16);
-  std::vector<std::pair<int, int>> candidates;
-  auto test = [&](int i, int j) {
-    if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
-      keys.push_back(pair_key(i, j));
-  };
-  for (auto [a, b] : body_pairs_) {
-    if (a > b) std::swap(a, b);
-    const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
-    const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
-    if (na == 1 && nb == 1) {
-      test(fa, fb);
-      continue;
-    }
-    // P: the body whose frame the query runs in (more members), Q: the other.
-    const bool a_is_p = na >= nb;
-    const int p = a_is_p ? a : b, q = a_is_p ? b : a;
-    const Mat3 rp_t = quat_to_matrix(orientation_[p]).transpose();
-    const Mat3 rotation = rp_t * quat_to_matrix(orientation_[q]);
-    const Vec3 translation = rp_t * (position_[q] - position_[p]);
-    const double slack = 1e-9 * (sk + position_[p].norm() + position_[q].norm() +
-                                 templates_[body_template_[p]]->bounding_radius() +
-                                 templates_[body_template_[q]]->bounding_radius());
-    candidates.clear();
-    template_midphase_[body_template_[p]].tree.query_pairs(template_midphase_[body_template_[q]].tree, rotation,
-                                                           translation, sk + slack, candidates);
-    for (const auto& [ip, jq] : candidates) {
-      if (a_is_p)
-        test(fa + ip, fb + jq);
-      else
-        test(fa + jq, fb + ip);
+  std::vector<std::vector<std::uint64_t>> piece_keys(pieces);
+  const long n_body_pairs = static_cast<long>(body_pairs_.size());
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
+#endif
+  for (int piece = 0; piece < pieces; ++piece) {
+    std::vector<std::uint64_t>& keys = piece_keys[piece];
+    keys.reserve((sphere_pairs_.size() + sphere_pairs_.size() / 4) / pieces + 16);
+    std::vector<std::pair<int, int>> candidates;
+    auto test = [&](int i, int j) {
+      if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
+        keys.push_back(pair_key(i, j));
+    };
+    for (long e = n_body_pairs * piece / pieces; e < n_body_pairs * (piece + 1) / pieces; ++e) {
+      auto [a, b] = body_pairs_[e];
+      if (a > b) std::swap(a, b);
+      const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
+      const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
+      if (na == 1 && nb == 1) {
+        test(fa, fb);
+        continue;
+      }
+      // P: the body whose frame the query runs in (more members), Q: the other.
+      const bool a_is_p = na >= nb;
+      const int p = a_is_p ? a : b, q = a_is_p ? b : a;
+      const Mat3 rp_t = quat_to_matrix(orientation_[p]).transpose();
+      const Mat3 rotation = rp_t * quat_to_matrix(orientation_[q]);
+      const Vec3 translation = rp_t * (position_[q] - position_[p]);
+      const double slack = 1e-9 * (sk + position_[p].norm() + position_[q].norm() +
+                                   templates_[body_template_[p]]->bounding_radius() +
+                                   templates_[body_template_[q]]->bounding_radius());
+      candidates.clear();
+      template_midphase_[body_template_[p]].tree.query_pairs(template_midphase_[body_template_[q]].tree, rotation,
+                                                             translation, sk + slack, candidates);
+      for (const auto& [ip, jq] : candidates) {
+        if (a_is_p)
+          test(fa + ip, fb + jq);
+        else
+          test(fa + jq, fb + ip);
+      }
     }
   }
+  // The pieces joined (each freed once copied), then sorted.
+  auto join = [](std::vector<std::vector<std::uint64_t>>& parts) {
+    std::vector<std::uint64_t> all;
+    all.swap(parts[0]);
+    std::size_t total = all.size();
+    for (std::size_t p = 1; p < parts.size(); ++p) total += parts[p].size();
+    all.reserve(total);
+    for (std::size_t p = 1; p < parts.size(); ++p) {
+      all.insert(all.end(), parts[p].begin(), parts[p].end());
+      std::vector<std::uint64_t>().swap(parts[p]);
+    }
+    return all;
+  };
+  std::vector<std::uint64_t> keys = join(piece_keys);
   std::vector<std::uint64_t> scratch;
   std::vector<int> count;
   sort_keys(keys, n_spheres(), scratch, count);
@@ -766,32 +792,40 @@ void World::rebuild_neighbors() {
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
-  // the candidates are decided by the world-frame test. Generated in key order.
-  std::vector<std::uint64_t> wall_keys;
-  std::vector<int> members;
+  // the candidates are decided by the world-frame test. Pieces of consecutive bodies.
   const int n_walls = static_cast<int>(walls_.size());
-  auto wall_test = [&](int s, int w) {
-    if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
-      wall_keys.push_back(pair_key(s, w));
-  };
-  for (int b = 0; b < n_bodies() && n_walls > 0; ++b) {
-    const Template& t = *templates_[body_template_[b]];
-    const int first = body_first_sphere_[b];
-    if (t.n_spheres() == 1) {
-      for (int w = 0; w < n_walls; ++w) wall_test(first, w);
-      continue;
-    }
-    const Mat3 r_t = quat_to_matrix(orientation_[b]).transpose();
-    for (int w = 0; w < n_walls; ++w) {
-      const Wall& wall = walls_[w];
-      const double slack = 1e-9 * (sk + position_[b].norm() + wall.point.norm() + t.bounding_radius());
-      members.clear();
-      template_midphase_[body_template_[b]].tree.query_plane(r_t * wall.normal,
-                                                             (position_[b] - wall.point).dot(wall.normal),
-                                                             sk + slack, members);
-      for (int k : members) wall_test(first + k, w);
+  std::vector<std::vector<std::uint64_t>> piece_wall_keys(pieces);
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
+#endif
+  for (int piece = 0; piece < pieces; ++piece) {
+    std::vector<std::uint64_t>& wall_keys = piece_wall_keys[piece];
+    std::vector<int> members;
+    auto wall_test = [&](int s, int w) {
+      if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
+        wall_keys.push_back(pair_key(s, w));
+    };
+    const int b_end = static_cast<int>(static_cast<long>(n_bodies()) * (piece + 1) / pieces);
+    for (int b = static_cast<int>(static_cast<long>(n_bodies()) * piece / pieces); b < b_end && n_walls > 0; ++b) {
+      const Template& t = *templates_[body_template_[b]];
+      const int first = body_first_sphere_[b];
+      if (t.n_spheres() == 1) {
+        for (int w = 0; w < n_walls; ++w) wall_test(first, w);
+        continue;
+      }
+      const Mat3 r_t = quat_to_matrix(orientation_[b]).transpose();
+      for (int w = 0; w < n_walls; ++w) {
+        const Wall& wall = walls_[w];
+        const double slack = 1e-9 * (sk + position_[b].norm() + wall.point.norm() + t.bounding_radius());
+        members.clear();
+        template_midphase_[body_template_[b]].tree.query_plane(r_t * wall.normal,
+                                                               (position_[b] - wall.point).dot(wall.normal),
+                                                               sk + slack, members);
+        for (int k : members) wall_test(first + k, w);
+      }
     }
   }
+  std::vector<std::uint64_t> wall_keys = join(piece_wall_keys);
   sort_keys(wall_keys, n_spheres(), scratch, count);
   wall_pairs_.replace_keys(wall_keys);
   build_pair_blocks();
@@ -809,33 +843,35 @@ void World::rebuild_neighbors() {
 // when all their spheres are plain spheres and the pairs share one material pair, else -1.
 void World::build_pair_blocks() {
   const int nm = static_cast<int>(materials_.size());
-  const std::size_t n = sphere_pairs_.size();
-  constexpr std::size_t kb = detail::kKernelBlock;
+  constexpr long kb = detail::kKernelBlock;
+  const long n = static_cast<long>(sphere_pairs_.size());
   pair_block_law_.assign((n + kb - 1) / kb, -1);
-  for (std::size_t k = 0; k + kb <= n; k += kb) {
+  CLUMPDEM_PARALLEL_FOR(n)
+  for (long blk = 0; blk < n / kb; ++blk) {
     int law = -1;
     bool ok = true;
-    for (std::size_t q = k; q < k + kb && ok; ++q) {
+    for (long q = kb * blk; q < kb * (blk + 1) && ok; ++q) {
       const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
       const int lq = sphere_material_[i] * nm + sphere_material_[j];
       ok = body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]] && (law < 0 || lq == law);
       law = lq;
     }
-    if (ok) pair_block_law_[k / kb] = law;
+    if (ok) pair_block_law_[blk] = law;
   }
   // The same for sphere-wall pairs; the walls packed for the kernel.
-  const std::size_t nw = wall_pairs_.size();
+  const long nw = static_cast<long>(wall_pairs_.size());
   wall_block_law_.assign((nw + kb - 1) / kb, -1);
-  for (std::size_t k = 0; k + kb <= nw; k += kb) {
+  CLUMPDEM_PARALLEL_FOR(nw)
+  for (long blk = 0; blk < nw / kb; ++blk) {
     int law = -1;
     bool ok = true;
-    for (std::size_t q = k; q < k + kb && ok; ++q) {
+    for (long q = kb * blk; q < kb * (blk + 1) && ok; ++q) {
       const int i = key_first(wall_pairs_.key[q]);
       const int lq = sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material;
       ok = body_plain_sphere_[sphere_body_[i]] && (law < 0 || lq == law);
       law = lq;
     }
-    if (ok) wall_block_law_[k / kb] = law;
+    if (ok) wall_block_law_[blk] = law;
   }
   wall_data_.assign(8 * walls_.size(), 0.0);
   for (std::size_t w = 0; w < walls_.size(); ++w)
