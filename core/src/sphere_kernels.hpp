@@ -61,7 +61,7 @@ struct WallBlock {
   const double* wall;
   double* xi;
   double* force;
-  double* point;
+  double* point;   // out, 24 doubles: the contact point of each pair (x, y, z), not kept by the World
   std::uint8_t* touching;
   double* torque;  // out, 24 doubles: x, y, z runs of the torque on each pair's body (about its centre)
 };
@@ -82,7 +82,7 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
                            bool clear);
 
 // World::evaluate_contacts()'s sphere-wall slot update (wall_contact(), contact_law(), the
-// slot's force, point, history and touching flag) for the block's pairs, bit for bit. Returns
+// slot's force, history and touching flag, and the contact point) for the block's pairs, bit for bit. Returns
 // a mask with bit k set when pair k touches; the caller adds those forces (and `torque`) to
 // the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point are
 // not meaningful).

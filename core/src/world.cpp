@@ -694,7 +694,6 @@ void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
   xi.swap(new_xi);
   touching.swap(new_touching);
   force.assign(n, Vec3::Zero());
-  point.assign(n, Vec3::Zero());
 }
 
 // Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
@@ -930,7 +929,6 @@ void World::build_contact_partition(int ranges) {
     cross_in_first_[r + 1] = static_cast<long>(cross_in_.size());
   }
   cross_touching_.assign(cross_pair_.size(), 0);
-  cross_force_.resize(cross_pair_.size());
   cross_point_.resize(cross_pair_.size());
   contact_ranges_ = ranges;
 }
@@ -1027,8 +1025,8 @@ void World::evaluate_contacts() {
 
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
   PairList& sp = sphere_pairs_;
-  // The slot of pair k by the scalar path; false when it does not touch.
-  auto evaluate_pair = [&](long k) {
+  // The slot of pair k by the scalar path, and its contact point; false when it does not touch.
+  auto evaluate_pair = [&](long k, Vec3& p) {
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];
@@ -1041,7 +1039,7 @@ void World::evaluate_contacts() {
     }
     const int i = key_first(key), j = key_second(key);
     const int a = sphere_body_[i], b = sphere_body_[j];
-    const Vec3 p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
+    p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const double m_star = 1.0 / (body_inv_mass_[a] + body_inv_mass_[b]);  // ma mb / (ma + mb)
     const double r_star = sphere_r_star(key);
     const PairParams& pp = pair_params(sphere_material_[i], sphere_material_[j]);
@@ -1050,7 +1048,6 @@ void World::evaluate_contacts() {
                           pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h,
                           pp.tangential_root_ratio};
     sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
-    sp.point[k] = p;
     sp.touching[k] = 1;
     return true;
   };
@@ -1060,12 +1057,7 @@ void World::evaluate_contacts() {
 #endif
   for (int r = 0; r < ranges; ++r)
     for (long e = cross_first_[r]; e < cross_first_[r + 1]; ++e) {
-      const long k = cross_pair_[e];
-      cross_touching_[e] = evaluate_pair(k);
-      if (cross_touching_[e]) {
-        cross_force_[e] = sp.force[k];
-        cross_point_[e] = sp.point[k];
-      }
+      cross_touching_[e] = evaluate_pair(cross_pair_[e], cross_point_[e]);
     }
 
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
@@ -1101,14 +1093,15 @@ void World::evaluate_contacts() {
     for (long c = cross_in_first_[r]; c < cross_in_first_[r + 1]; ++c) {
       const long e = cross_in_[c];
       if (!cross_touching_[e]) continue;
-      const int b = sphere_body_[key_second(sp.key[cross_pair_[e]])];
-      force_[b] += cross_force_[e];
-      torque_[b] += (cross_point_[e] - position_[b]).cross(cross_force_[e]);
+      const long k = cross_pair_[e];
+      const int b = sphere_body_[key_second(sp.key[k])];
+      force_[b] += sp.force[k];
+      torque_[b] += (cross_point_[e] - position_[b]).cross(sp.force[k]);
     }
-    // The first body's terms of pair k; the second's too unless it is a cross pair.
-    auto add_pair = [&](long k, int a, int b) {
+    // The first body's terms of pair k (contact point p); the second's too unless it is a
+    // cross pair.
+    auto add_pair = [&](long k, int a, int b, const Vec3& p) {
       const Vec3& f = sp.force[k];
-      const Vec3& p = sp.point[k];
       force_[a] += -f;
       torque_[a] += (p - position_[a]).cross(Vec3(-f));
       if (b < b_end) {
@@ -1116,9 +1109,20 @@ void World::evaluate_contacts() {
         torque_[b] += (p - position_[b]).cross(f);
       }
     };
+    // This range's cross pairs come in ascending order: `cross` follows them.
+    long cross = cross_first_[r];
+    auto cross_point = [&](long k) -> const Vec3& {
+      while (cross_pair_[cross] < k) ++cross;
+      return cross_point_[cross];
+    };
     auto scalar_pair = [&](long k) {
       const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
-      if (b >= b_end ? sp.touching[k] != 0 : evaluate_pair(k)) add_pair(k, a, b);
+      Vec3 p;
+      if (b >= b_end) {
+        if (sp.touching[k]) add_pair(k, a, b, cross_point(k));
+      } else if (evaluate_pair(k, p)) {
+        add_pair(k, a, b, p);
+      }
     };
     detail::TouchingPairs t;
     int t_law = -1, t_blocks = 0;
@@ -1139,14 +1143,13 @@ void World::evaluate_contacts() {
         const long k = t.pair[e];
         const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
         if (b >= b_end) {  // a cross pair: evaluated already; the kernel's result is discarded
-          add_pair(k, a, b);
+          add_pair(k, a, b, cross_point(k));
           continue;
         }
         // The same sums as add_pair(), with the torques the kernel formed.
         const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
         sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
         sp.force[k] = f;
-        sp.point[k] = Vec3(t.point[0][e], t.point[1][e], t.point[2][e]);
         force_[a] += -f;
         torque_[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
         force_[b] += f;
@@ -1204,7 +1207,6 @@ void World::evaluate_contacts() {
                             pp.tangential_root_ratio};
       const Vec3 f = evaluate_contact(ci, wp.xi[q]).force;
       wp.force[q] = f;
-      wp.point[q] = p;
       wp.touching[q] = 1;
       force_[body] += f;
       torque_[body] += (p - position_[body]).cross(f);
@@ -1218,7 +1220,7 @@ void World::evaluate_contacts() {
         for (long e = q; e < q + kb; ++e) scalar_wall(e);
         continue;
       }
-      double torque[3 * kb];
+      double torque[3 * kb], point[3 * kb];
       const PairParams& pp = pair_table_[law];
       const detail::WallBlock block{&wp.key[q],
                                     sphere_position_[0].data(),
@@ -1230,7 +1232,7 @@ void World::evaluate_contacts() {
                                     wall_data_.data(),
                                     wp.xi[q].data(),
                                     wp.force[q].data(),
-                                    wp.point[q].data(),
+                                    point,
                                     &wp.touching[q],
                                     torque};
       const detail::PairLaw wall_law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
@@ -1277,15 +1279,18 @@ std::vector<ContactRecord> World::contacts() const {
     const Vec3 d = sphere_position_[j] - sphere_position_[i];
     const double dist = d.norm();
     const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
-    out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, sphere_pairs_.point[k],
-                                -n, sphere_radius_[i] + sphere_radius_[j] - dist, -sphere_pairs_.force[k]});
+    const double overlap = sphere_radius_[i] + sphere_radius_[j] - dist;
+    const Vec3 point = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
+    out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, point, -n, overlap,
+                                -sphere_pairs_.force[k]});
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     if (!wall_pairs_.touching[k]) continue;
     const int s = key_first(wall_pairs_.key[k]), w = key_second(wall_pairs_.key[k]), a = sphere_body_[s];
     const Wall& wall = walls_[w];
-    out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, w, wall_pairs_.point[k], wall.normal,
-                                sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal),
+    const double overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
+    const Vec3 point = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
+    out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, w, point, wall.normal, overlap,
                                 wall_pairs_.force[k]});
   }
   return out;

@@ -161,12 +161,13 @@ class World {
 
  private:
   // Candidate pairs (neighbour list) in structure-of-arrays form, sorted by key, with the
-  // tangential history and the last evaluation (for contacts() and the per-body sums).
+  // tangential history and the last force (for contacts()). The contact point is not kept:
+  // contacts() forms it again from the sphere centres, which between steps are those the
+  // last evaluation saw.
   struct PairList {
     std::vector<std::uint64_t> key;  // (sphere a << 32) | sphere b, a < b; or (sphere << 32) | wall
     std::vector<Vec3> xi;            // tangential displacement, m
     std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
-    std::vector<Vec3> point;         // last contact point, m
     std::vector<std::uint8_t> touching;
     std::size_t size() const { return key.size(); }
     // New keys (sorted); the history of keys also in the old list is carried over.
@@ -266,15 +267,15 @@ class World {
   // The partition of the contact loop (build_contact_partition()): range r takes the bodies
   // [range_body_[r], range_body_[r + 1]) and the sphere and wall pairs from range_pair_[r] and
   // range_wall_[r] whose (first) body is among them. Cross pairs (second body in a later
-  // range): cross_pair_, grouped by range from cross_first_[r], with their last results
-  // (cross_touching_, cross_force_, cross_point_); those reaching into range r:
+  // range): cross_pair_, grouped by range from cross_first_[r], with whether they touch and
+  // their contact points (cross_touching_, cross_point_); those reaching into range r:
   // cross_in_[cross_in_first_[r] ..), indices into cross_pair_. Built for contact_ranges_
   // ranges (0: stale).
   int contact_ranges_ = 0;
   std::vector<int> range_body_;
   std::vector<long> range_pair_, range_wall_, cross_pair_, cross_first_, cross_in_, cross_in_first_;
   std::vector<std::uint8_t> cross_touching_;
-  std::vector<Vec3> cross_force_, cross_point_;
+  std::vector<Vec3> cross_point_;
   // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table_ index when the vector
   // kernel may take it (plain spheres, one material pair), else -1 (build_pair_blocks()).
   std::vector<int> pair_block_law_;
