@@ -1232,7 +1232,13 @@ double World::potential_energy() const {
 // Normal and overlap are recomputed from the member positions, which have not moved since
 // the forces were evaluated (the second half kick changes velocities only).
 std::vector<ContactRecord> World::contacts() const {
+  // Counted first: the records are reserved at once, not grown by doubling (a record is 104
+  // bytes, and doubling would hold up to three times the final array at its last growth).
+  std::size_t n_touching = 0;
+  for (std::uint8_t t : sphere_pairs_.touching) n_touching += t != 0;
+  for (std::uint8_t t : wall_pairs_.touching) n_touching += t != 0;
   std::vector<ContactRecord> out;
+  out.reserve(n_touching);
   for (std::size_t k = 0; k < sphere_pairs_.size(); ++k) {
     if (!sphere_pairs_.touching[k]) continue;
     const int i = key_first(sphere_pairs_.key[k]), j = key_second(sphere_pairs_.key[k]);
