@@ -79,6 +79,18 @@ inline bool any_nonzero(const Vec3& a, const Vec3& b) {
   return (bits & 0x7fffffffffffffffull) != 0;
 }
 
+// Whether any bit of a or b is set: false only when every component is +0.
+inline bool any_bits(const Vec3& a, const Vec3& b) {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    std::uint64_t x, y;
+    std::memcpy(&x, &a[k], sizeof x);
+    std::memcpy(&y, &b[k], sizeof y);
+    bits |= x | y;
+  }
+  return bits != 0;
+}
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -234,8 +246,10 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   angular_velocity_.push_back(angular_velocity);
   force_.push_back(Vec3::Zero());
   torque_.push_back(Vec3::Zero());
-  external_force_.push_back(Vec3::Zero());
-  external_torque_.push_back(Vec3::Zero());
+  if (!external_force_.empty()) {  // the external loads are stored (set_external_load())
+    external_force_.push_back(Vec3::Zero());
+    external_torque_.push_back(Vec3::Zero());
+  }
   body_first_sphere_.push_back(n_spheres());
   rebuild_position_.push_back(position);
   rebuild_orientation_.push_back(q);
@@ -266,6 +280,16 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
 void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
   if (body < 0 || body >= n_bodies()) fail("no body ", body, " (the world has ", n_bodies(), ")");
   if (!force.allFinite() || !torque.allFinite()) fail("external force and torque must be finite");
+  // The loads are stored from the first one that is not +0 in every component on (until then
+  // every load is +0, as stored loads start out); the forces are evaluated again either way.
+  if (external_force_.empty() && !any_bits(force, torque)) {
+    forces_valid_ = false;
+    return;
+  }
+  if (external_force_.empty()) {
+    external_force_.assign(n_bodies(), Vec3::Zero());
+    external_torque_.assign(n_bodies(), Vec3::Zero());
+  }
   external_force_[body] = force;
   external_torque_[body] = torque;
   external_loads_ = external_loads_ || !force.isZero(0.0) || !torque.isZero(0.0);

@@ -234,8 +234,11 @@ class World {
   mutable std::vector<Vec3> angular_velocity_;
   mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
-  std::vector<Vec3> force_, torque_, external_force_, external_torque_;
-  bool external_loads_ = false;  // some body has a non-zero external load
+  std::vector<Vec3> force_, torque_;
+  // External loads, one per body; empty while every load is +0 (none set yet, or only +0
+  // ones), which is what they would hold (set_external_load()).
+  std::vector<Vec3> external_force_, external_torque_;
+  bool external_loads_ = false;  // some body has a non-zero external load (implies stored)
   // Whether the body pass has zeroed force_ and torque_ for the contact loop to sum into.
   bool forces_cleared_ = false;
   std::vector<int> body_first_sphere_;
