@@ -252,7 +252,6 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   }
   body_first_sphere_.push_back(n_spheres());
   rebuild_position_.push_back(position);
-  rebuild_orientation_.push_back(q);
   contact_velocity_.push_back(velocity);
   contact_angular_velocity_.push_back(angular_velocity);
   const Vec3& inertia = tmpl->principal_inertia();
@@ -264,6 +263,12 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   body_isotropic_.push_back(inertia[0] == inertia[1] && inertia[1] == inertia[2]);
   body_plain_sphere_.push_back(tmpl->n_spheres() == 1 && center_radius == 0.0);
   body_center_radius_.push_back(center_radius);
+  // The orientations at the last rebuild are kept once a body has members off its COM (the
+  // only bodies whose displacement bound reads them).
+  if (!rebuild_orientation_.empty())
+    rebuild_orientation_.push_back(q);
+  else if (center_radius > 0.0)
+    rebuild_orientation_ = orientation_;
   for (std::size_t k = 0; k < centers.size(); ++k) {
     sphere_position_.push_back(centers[k]);
     sphere_radius_.push_back(tmpl->sphere_radii()[k]);
@@ -822,7 +827,7 @@ void World::rebuild_neighbors() {
   scatter_threads_ = 0;  // the scatter partition follows the new lists when next needed
 
   rebuild_position_ = position_;
-  rebuild_orientation_ = orientation_;
+  if (!rebuild_orientation_.empty()) rebuild_orientation_ = orientation_;
   built_skin_ = sk;
   neighbors_valid_ = true;
   ++rebuilds_;

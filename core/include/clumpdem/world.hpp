@@ -244,7 +244,8 @@ class World {
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
-  // Pose at the last neighbour rebuild.
+  // Pose at the last neighbour rebuild; the orientations only once some body has a member
+  // centre off its COM (body_center_radius_ > 0), else empty.
   std::vector<Vec3> rebuild_position_;
   std::vector<Quat> rebuild_orientation_;
 
