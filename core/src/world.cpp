@@ -553,8 +553,10 @@ CLUMPDEM_BODY_STAGE void World::second_half_kick(int b, double h) {
   angular_momentum_[b] = l;
 }
 
+// Sized when asked for: step() releases the derived values it makes stale.
 const std::vector<Vec3>& World::body_angular_velocity() const {
   if (!angular_velocity_valid_) {
+    angular_velocity_.resize(angular_momentum_.size());
     for (std::size_t b = 0; b < angular_velocity_.size(); ++b)
       angular_velocity_[b] = body_isotropic_[b] ? Vec3(angular_momentum_[b] * body_inv_inertia_[b])
                                                 : angular_velocity_of(orientation_[b], angular_momentum_[b],
@@ -580,6 +582,10 @@ void World::step(long n) {
   if (n < 0) fail("step count must be >= 0 (got ", n, ")");
   prepare();
   if (n == 0) return;
+  // w is derived from L and q again when next asked for; the values held until now (given
+  // to add_body, or derived) are stale after the first step, and their memory is returned.
+  angular_velocity_valid_ = false;
+  std::vector<Vec3>().swap(angular_velocity_);
   const double h = dt();
   const int nb = n_bodies();
   const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;

@@ -119,7 +119,9 @@ class World {
   const std::vector<Vec3>& body_position() const { return position_; }              // (N x 3), m
   const std::vector<Quat>& body_orientation() const { return orientation_; }        // (N x 4), (w,x,y,z)
   const std::vector<Vec3>& body_velocity() const { return velocity_; }              // (N x 3), m/s
-  const std::vector<Vec3>& body_angular_velocity() const;  // (N x 3), rad/s, from L and q when asked
+  // (N x 3), rad/s, derived from L and q when asked for; the reference holds until the next
+  // step() or add_body() (ask again after those).
+  const std::vector<Vec3>& body_angular_velocity() const;
   const std::vector<Vec3>& body_angular_momentum() const { return angular_momentum_; }  // (N x 3), kg m^2/s
   const std::vector<Vec3>& body_force() const { return force_; }    // contact + external, N
   const std::vector<Vec3>& body_torque() const { return torque_; }  // about the COM, N m
@@ -230,7 +232,8 @@ class World {
   // Body state (structure of arrays).
   std::vector<int> body_template_;
   std::vector<Vec3> position_, velocity_, angular_momentum_;
-  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step.
+  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step; empty
+  // (not held) from the start of step() until asked for again.
   mutable std::vector<Vec3> angular_velocity_;
   mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
