@@ -233,6 +233,9 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
       }
     for (int i = 0; i < n; ++i) mid.overlap_first[i + 1] += mid.overlap_first[i];
     template_midphase_.push_back(std::move(mid));
+    double center_radius = 0.0;
+    for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+    template_center_radius_.push_back(center_radius);
     ti = static_cast<int>(templates_.size()) - 1;
   }
 
@@ -255,14 +258,11 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   contact_velocity_.push_back(velocity);
   contact_angular_velocity_.push_back(angular_velocity);
   const Vec3& inertia = tmpl->principal_inertia();
-  double center_radius = 0.0;
-  for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+  const double center_radius = template_center_radius_[ti];
   body_inv_mass_.push_back(1.0 / tmpl->mass());
-  body_inertia_.push_back(inertia);
   body_inv_inertia_.push_back(1.0 / inertia[0]);
   body_isotropic_.push_back(inertia[0] == inertia[1] && inertia[1] == inertia[2]);
   body_plain_sphere_.push_back(tmpl->n_spheres() == 1 && center_radius == 0.0);
-  body_center_radius_.push_back(center_radius);
   // The orientations at the last rebuild are kept once a body has members off its COM (the
   // only bodies whose displacement bound reads them).
   if (!rebuild_orientation_.empty())
@@ -499,7 +499,7 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
     }
   } else {
     // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
-    const Vec3& inertia = body_inertia_[b];
+    const Vec3& inertia = templates_[body_template_[b]]->principal_inertia();
     const Quat q = orientation_[b];
     const Vec3 wb = quat_to_matrix(q).transpose() * l_now;
     const Quat q_half = advance_quat(q, q, wb.cwiseQuotient(inertia), hh);
@@ -560,7 +560,7 @@ const std::vector<Vec3>& World::body_angular_velocity() const {
     for (std::size_t b = 0; b < angular_velocity_.size(); ++b)
       angular_velocity_[b] = body_isotropic_[b] ? Vec3(angular_momentum_[b] * body_inv_inertia_[b])
                                                 : angular_velocity_of(orientation_[b], angular_momentum_[b],
-                                                                      body_inertia_[b]);
+                                                                      templates_[body_template_[b]]->principal_inertia());
     angular_velocity_valid_ = true;
   }
   return angular_velocity_;
@@ -690,10 +690,11 @@ CLUMPDEM_BODY_STAGE void World::update_spheres(int b) {
 // the COM (the chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| =
 // sin(theta / 2)); |x - x0|^2 when r_c = 0.
 CLUMPDEM_BODY_STAGE double World::squared_displacement_since_rebuild(int b) const {
-  if (body_center_radius_[b] == 0.0) return (position_[b] - rebuild_position_[b]).squaredNorm();
+  const double center_radius = body_plain_sphere_[b] ? 0.0 : template_center_radius_[body_template_[b]];
+  if (center_radius == 0.0) return (position_[b] - rebuild_position_[b]).squaredNorm();
   const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
   const double bound =
-      (position_[b] - rebuild_position_[b]).norm() + 2.0 * body_center_radius_[b] * dq.tail<3>().norm();
+      (position_[b] - rebuild_position_[b]).norm() + 2.0 * center_radius * dq.tail<3>().norm();
   return bound * bound;
 }
 

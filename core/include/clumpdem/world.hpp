@@ -225,6 +225,7 @@ class World {
     std::vector<int> overlap_first, overlap;
   };
   std::vector<TemplateMidphase> template_midphase_;
+  std::vector<double> template_center_radius_;  // per template: largest |member centre|, m
   // Whether the surface point s of member `local` of `body` lies inside another member of it.
   bool buried(int body, int local, const Vec3& s) const;
   std::vector<Wall> walls_;
@@ -248,15 +249,15 @@ class World {
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
   // Pose at the last neighbour rebuild; the orientations only once some body has a member
-  // centre off its COM (body_center_radius_ > 0), else empty.
+  // centre off its COM (template_center_radius_ > 0), else empty.
   std::vector<Vec3> rebuild_position_;
   std::vector<Quat> rebuild_orientation_;
 
-  // Per-body constants: 1 / mass, principal inertia, whether it is isotropic (I1 = I2 = I3),
-  // the largest member-centre distance from the COM, and whether the body is one sphere
-  // centred at its COM (the fast path: no rotation of members).
-  std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
-  std::vector<Vec3> body_inertia_;
+  // Per-body constants: 1 / mass, 1 / I1 (used if isotropic), whether it is isotropic (I1 =
+  // I2 = I3), and whether the body is one sphere centred at its COM (the fast path: no
+  // rotation of members). The principal inertia and the largest member-centre distance from
+  // the COM are the template's (templates_, template_center_radius_).
+  std::vector<double> body_inv_mass_, body_inv_inertia_;
   std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
   // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres
   // with isotropic inertia, for the body kernel (set by prepare()).
