@@ -94,23 +94,43 @@ inline bool any_bits(const Vec3& a, const Vec3& b) {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Sorts keys by their first index (counting sort into buckets), then each bucket by the
-// second index; linear in the number of keys for short buckets.
-void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<std::uint64_t>& scratch,
-               std::vector<int>& count) {
-  count.assign(static_cast<std::size_t>(n_first) + 1, 0);
-  for (std::uint64_t k : keys) ++count[key_first(k) + 1];
-  for (int i = 0; i < n_first; ++i) count[i + 1] += count[i];
-  scratch.resize(keys.size());
-  for (std::uint64_t k : keys) scratch[count[key_first(k)]++] = k;
-  // count[i] is now the end of bucket i; bucket i starts at count[i - 1].
-  int begin = 0;
+// Sorts keys by their first index, then each bucket by the second index; linear in the
+// number of keys for short buckets. In place: a counting sort whose keys are swapped into the
+// buckets of their first index (each key is moved once, to its bucket's next free slot).
+// `bucket` is scratch (2 n_first + 1 ints).
+void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<int>& bucket) {
+  bucket.assign(2 * static_cast<std::size_t>(n_first) + 1, 0);
+  int* start = bucket.data();          // start[i]: first slot of bucket i, start[n_first] = size
+  int* next = start + n_first + 1;     // next[i]: bucket i's first slot not yet filled
+  for (std::uint64_t k : keys) ++start[key_first(k) + 1];
+  for (int i = 0; i < n_first; ++i) start[i + 1] += start[i];
+  std::copy(start, start + n_first, next);
   for (int i = 0; i < n_first; ++i) {
-    const int end = count[i];
-    if (end - begin > 1) std::sort(scratch.begin() + begin, scratch.begin() + end);
-    begin = end;
+    // Buckets before i are full, so a key found here that is not of bucket i belongs to a
+    // later bucket, which has a free slot for it.
+    for (int s = next[i]; s < start[i + 1]; s = ++next[i]) {
+      std::uint64_t k = keys[s];
+      for (int b = key_first(k); b != i; b = key_first(k)) std::swap(k, keys[next[b]++]);
+      keys[s] = k;
+    }
+    if (start[i + 1] - start[i] > 1) std::sort(keys.begin() + start[i], keys.begin() + start[i + 1]);
   }
-  keys.swap(scratch);
+}
+
+// Room for n elements; the contents are dropped. The old storage is released before the new
+// one is taken, and the new one has an eighth more room, so that lists that grow by a few
+// pairs do not take new storage at every rebuild.
+template <typename T>
+void reserve_discarding(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  std::vector<T>().swap(v);
+  v.reserve(n + n / 8);
+}
+
+// push_back with growth by half the size (not doubling) for the key lists built at rebuilds.
+inline void push_key(std::vector<std::uint64_t>& keys, std::uint64_t k) {
+  if (keys.size() == keys.capacity()) keys.reserve(keys.size() + keys.size() / 2 + 1024);
+  keys.push_back(k);
 }
 }  // namespace
 
@@ -712,24 +732,36 @@ void World::finish_step(double h) {
   angular_velocity_valid_ = false;
 }
 
-void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
+// The lists' storage is reused from rebuild to rebuild. The forces and points are scratch
+// here: every rebuild is followed by an evaluation, which writes them for every touching slot
+// (the only slots they are read at) before any read; so the new history is written into the
+// forces' storage, which then becomes the history, and the old history's storage the forces.
+void World::PairList::replace_keys() {
+  const std::vector<std::uint64_t>& keys = next_key;
   const std::size_t n = keys.size();
-  std::vector<Vec3> new_xi(n, Vec3::Zero());
-  std::vector<std::uint8_t> new_touching(n, 0);
+  reserve_discarding(force, n);
+  force.resize(n);
+  reserve_discarding(next_touching, n);
+  next_touching.resize(n);
   // Carry the history (and whether the pair touched, so that a pair that has come apart
   // still gets its history reset) of pairs present in both the old and the new list.
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     while (o < key.size() && key[o] < keys[k]) ++o;
     if (o < key.size() && key[o] == keys[k]) {
-      new_xi[k] = xi[o];
-      new_touching[k] = touching[o];
+      force[k] = xi[o];
+      next_touching[k] = touching[o];
+    } else {
+      force[k].setZero();
+      next_touching[k] = 0;
     }
   }
-  key.swap(keys);
-  xi.swap(new_xi);
-  touching.swap(new_touching);
+  key.swap(next_key);
+  xi.swap(force);
+  touching.swap(next_touching);
+  reserve_discarding(force, n);
   force.assign(n, Vec3::Zero());
+  reserve_discarding(point, n);
   point.assign(n, Vec3::Zero());
 }
 
@@ -761,12 +793,12 @@ void World::rebuild_neighbors() {
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(sphere_pairs_.size() + sphere_pairs_.size() / 4 + 16);
+  std::vector<std::uint64_t>& keys = sphere_pairs_.next_key;  // kept between rebuilds
+  keys.clear();
   std::vector<std::pair<int, int>> candidates;
   auto test = [&](int i, int j) {
     if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
-      keys.push_back(pair_key(i, j));
+      push_key(keys, pair_key(i, j));
   };
   for (auto [a, b] : body_pairs_) {
     if (a > b) std::swap(a, b);
@@ -795,20 +827,19 @@ void World::rebuild_neighbors() {
         test(fa + jq, fb + ip);
     }
   }
-  std::vector<std::uint64_t> scratch;
-  std::vector<int> count;
-  sort_keys(keys, n_spheres(), scratch, count);
-  sphere_pairs_.replace_keys(keys);
+  sort_keys(keys, n_spheres(), sort_bucket_);
+  sphere_pairs_.replace_keys();
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
   // the candidates are decided by the world-frame test. Generated in key order.
-  std::vector<std::uint64_t> wall_keys;
+  std::vector<std::uint64_t>& wall_keys = wall_pairs_.next_key;
+  wall_keys.clear();
   std::vector<int> members;
   const int n_walls = static_cast<int>(walls_.size());
   auto wall_test = [&](int s, int w) {
     if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
-      wall_keys.push_back(pair_key(s, w));
+      push_key(wall_keys, pair_key(s, w));
   };
   for (int b = 0; b < n_bodies() && n_walls > 0; ++b) {
     const Template& t = *templates_[body_template_[b]];
@@ -828,8 +859,8 @@ void World::rebuild_neighbors() {
       for (int k : members) wall_test(first + k, w);
     }
   }
-  sort_keys(wall_keys, n_spheres(), scratch, count);
-  wall_pairs_.replace_keys(wall_keys);
+  sort_keys(wall_keys, n_spheres(), sort_bucket_);
+  wall_pairs_.replace_keys();
   build_pair_blocks();
   scatter_threads_ = 0;  // the scatter partition follows the new lists when next needed
 
