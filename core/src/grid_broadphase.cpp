@@ -202,10 +202,12 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
   const int* order = L.order.data();
   const std::int32_t* start = L.start.data();
 
-  // Pairs are written branch-free into `pairs`, grown ahead of each run of tests.
+  // Pairs are written branch-free into `pairs`, grown ahead of each run of tests. The size is
+  // kept a little ahead of the pairs written (not doubled): the slots a resize fills are
+  // written, and so resident, whether used or not.
   std::size_t count = pairs.size();
   auto reserve = [&](std::size_t more) {
-    if (count + more > pairs.size()) pairs.resize(std::max(2 * pairs.size(), count + more + 1024));
+    if (count + more > pairs.size()) pairs.resize(count + more + 4096);
   };
   // Box in slot a against the boxes in slots [b0, b1).
   auto against = [&](int a, int b0, int b1) {
