@@ -79,26 +79,58 @@ inline bool any_nonzero(const Vec3& a, const Vec3& b) {
   return (bits & 0x7fffffffffffffffull) != 0;
 }
 
+// Whether any bit of a or b is set: false only when every component is +0.
+inline bool any_bits(const Vec3& a, const Vec3& b) {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    std::uint64_t x, y;
+    std::memcpy(&x, &a[k], sizeof x);
+    std::memcpy(&y, &b[k], sizeof y);
+    bits |= x | y;
+  }
+  return bits != 0;
+}
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Sorts keys by their first index (counting sort into buckets), then each bucket by the
-// second index; linear in the number of keys for short buckets.
-void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<std::uint64_t>& scratch,
-               std::vector<int>& count) {
-  count.assign(static_cast<std::size_t>(n_first) + 1, 0);
-  for (std::uint64_t k : keys) ++count[key_first(k) + 1];
-  for (int i = 0; i < n_first; ++i) count[i + 1] += count[i];
-  scratch.resize(keys.size());
-  for (std::uint64_t k : keys) scratch[count[key_first(k)]++] = k;
-  // count[i] is now the end of bucket i; bucket i starts at count[i - 1].
-  int begin = 0;
+// Sorts keys by their first index, then each bucket by the second index; linear in the
+// number of keys for short buckets. In place: a counting sort whose keys are swapped into the
+// buckets of their first index (each key is moved once, to its bucket's next free slot).
+// `bucket` is scratch (2 n_first + 1 ints).
+void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<int>& bucket) {
+  bucket.assign(2 * static_cast<std::size_t>(n_first) + 1, 0);
+  int* start = bucket.data();          // start[i]: first slot of bucket i, start[n_first] = size
+  int* next = start + n_first + 1;     // next[i]: bucket i's first slot not yet filled
+  for (std::uint64_t k : keys) ++start[key_first(k) + 1];
+  for (int i = 0; i < n_first; ++i) start[i + 1] += start[i];
+  std::copy(start, start + n_first, next);
   for (int i = 0; i < n_first; ++i) {
-    const int end = count[i];
-    if (end - begin > 1) std::sort(scratch.begin() + begin, scratch.begin() + end);
-    begin = end;
+    // Buckets before i are full, so a key found here that is not of bucket i belongs to a
+    // later bucket, which has a free slot for it.
+    for (int s = next[i]; s < start[i + 1]; s = ++next[i]) {
+      std::uint64_t k = keys[s];
+      for (int b = key_first(k); b != i; b = key_first(k)) std::swap(k, keys[next[b]++]);
+      keys[s] = k;
+    }
+    if (start[i + 1] - start[i] > 1) std::sort(keys.begin() + start[i], keys.begin() + start[i + 1]);
   }
-  keys.swap(scratch);
+}
+
+// Room for n elements; the contents are dropped. The old storage is released before the new
+// one is taken, and the new one has an eighth more room, so that lists that grow by a few
+// pairs do not take new storage at every rebuild.
+template <typename T>
+void reserve_discarding(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  std::vector<T>().swap(v);
+  v.reserve(n + n / 8);
+}
+
+// push_back with growth by half the size (not doubling) for the key lists built at rebuilds.
+inline void push_key(std::vector<std::uint64_t>& keys, std::uint64_t k) {
+  if (keys.size() == keys.capacity()) keys.reserve(keys.size() + keys.size() / 2 + 1024);
+  keys.push_back(k);
 }
 }  // namespace
 
@@ -221,6 +253,9 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
       }
     for (int i = 0; i < n; ++i) mid.overlap_first[i + 1] += mid.overlap_first[i];
     template_midphase_.push_back(std::move(mid));
+    double center_radius = 0.0;
+    for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+    template_center_radius_.push_back(center_radius);
     ti = static_cast<int>(templates_.size()) - 1;
   }
 
@@ -234,22 +269,26 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   angular_velocity_.push_back(angular_velocity);
   force_.push_back(Vec3::Zero());
   torque_.push_back(Vec3::Zero());
-  external_force_.push_back(Vec3::Zero());
-  external_torque_.push_back(Vec3::Zero());
+  if (!external_force_.empty()) {  // the external loads are stored (set_external_load())
+    external_force_.push_back(Vec3::Zero());
+    external_torque_.push_back(Vec3::Zero());
+  }
   body_first_sphere_.push_back(n_spheres());
   rebuild_position_.push_back(position);
-  rebuild_orientation_.push_back(q);
   contact_velocity_.push_back(velocity);
   contact_angular_velocity_.push_back(angular_velocity);
   const Vec3& inertia = tmpl->principal_inertia();
-  double center_radius = 0.0;
-  for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+  const double center_radius = template_center_radius_[ti];
   body_inv_mass_.push_back(1.0 / tmpl->mass());
-  body_inertia_.push_back(inertia);
   body_inv_inertia_.push_back(1.0 / inertia[0]);
   body_isotropic_.push_back(inertia[0] == inertia[1] && inertia[1] == inertia[2]);
   body_plain_sphere_.push_back(tmpl->n_spheres() == 1 && center_radius == 0.0);
-  body_center_radius_.push_back(center_radius);
+  // The orientations at the last rebuild are kept once a body has members off its COM (the
+  // only bodies whose displacement bound reads them).
+  if (!rebuild_orientation_.empty())
+    rebuild_orientation_.push_back(q);
+  else if (center_radius > 0.0)
+    rebuild_orientation_ = orientation_;
   for (std::size_t k = 0; k < centers.size(); ++k) {
     sphere_position_.push_back(centers[k]);
     sphere_radius_.push_back(tmpl->sphere_radii()[k]);
@@ -266,6 +305,16 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
 void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
   if (body < 0 || body >= n_bodies()) fail("no body ", body, " (the world has ", n_bodies(), ")");
   if (!force.allFinite() || !torque.allFinite()) fail("external force and torque must be finite");
+  // The loads are stored from the first one that is not +0 in every component on (until then
+  // every load is +0, as stored loads start out); the forces are evaluated again either way.
+  if (external_force_.empty() && !any_bits(force, torque)) {
+    forces_valid_ = false;
+    return;
+  }
+  if (external_force_.empty()) {
+    external_force_.assign(n_bodies(), Vec3::Zero());
+    external_torque_.assign(n_bodies(), Vec3::Zero());
+  }
   external_force_[body] = force;
   external_torque_[body] = torque;
   external_loads_ = external_loads_ || !force.isZero(0.0) || !torque.isZero(0.0);
@@ -470,7 +519,7 @@ CLUMPDEM_BODY_STAGE double World::kick_drift(int b, double h) {
     }
   } else {
     // w~(t) from q(t), L(t); q(t + h/2); w~(t + h/2) from q(t + h/2), L(t + h/2); q(t + h).
-    const Vec3& inertia = body_inertia_[b];
+    const Vec3& inertia = templates_[body_template_[b]]->principal_inertia();
     const Quat q = orientation_[b];
     const Vec3 wb = quat_to_matrix(q).transpose() * l_now;
     const Quat q_half = advance_quat(q, q, wb.cwiseQuotient(inertia), hh);
@@ -524,12 +573,14 @@ CLUMPDEM_BODY_STAGE void World::second_half_kick(int b, double h) {
   angular_momentum_[b] = l;
 }
 
+// Sized when asked for: step() releases the derived values it makes stale.
 const std::vector<Vec3>& World::body_angular_velocity() const {
   if (!angular_velocity_valid_) {
+    angular_velocity_.resize(angular_momentum_.size());
     for (std::size_t b = 0; b < angular_velocity_.size(); ++b)
       angular_velocity_[b] = body_isotropic_[b] ? Vec3(angular_momentum_[b] * body_inv_inertia_[b])
                                                 : angular_velocity_of(orientation_[b], angular_momentum_[b],
-                                                                      body_inertia_[b]);
+                                                                      templates_[body_template_[b]]->principal_inertia());
     angular_velocity_valid_ = true;
   }
   return angular_velocity_;
@@ -551,6 +602,10 @@ void World::step(long n) {
   if (n < 0) fail("step count must be >= 0 (got ", n, ")");
   prepare();
   if (n == 0) return;
+  // w is derived from L and q again when next asked for; the values held until now (given
+  // to add_body, or derived) are stale after the first step, and their memory is returned.
+  angular_velocity_valid_ = false;
+  std::vector<Vec3>().swap(angular_velocity_);
   const double h = dt();
   const int nb = n_bodies();
   const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;
@@ -655,10 +710,11 @@ CLUMPDEM_BODY_STAGE void World::update_spheres(int b) {
 // the COM (the chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| =
 // sin(theta / 2)); |x - x0|^2 when r_c = 0.
 CLUMPDEM_BODY_STAGE double World::squared_displacement_since_rebuild(int b) const {
-  if (body_center_radius_[b] == 0.0) return (position_[b] - rebuild_position_[b]).squaredNorm();
+  const double center_radius = body_plain_sphere_[b] ? 0.0 : template_center_radius_[body_template_[b]];
+  if (center_radius == 0.0) return (position_[b] - rebuild_position_[b]).squaredNorm();
   const Quat dq = quat_mul(orientation_[b], quat_conj(rebuild_orientation_[b]));
   const double bound =
-      (position_[b] - rebuild_position_[b]).norm() + 2.0 * body_center_radius_[b] * dq.tail<3>().norm();
+      (position_[b] - rebuild_position_[b]).norm() + 2.0 * center_radius * dq.tail<3>().norm();
   return bound * bound;
 }
 
@@ -676,23 +732,34 @@ void World::finish_step(double h) {
   angular_velocity_valid_ = false;
 }
 
-void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
+// The lists' storage is reused from rebuild to rebuild. The forces and points are scratch
+// here: every rebuild is followed by an evaluation, which writes them for every touching slot
+// (the only slots they are read at) before any read; so the new history is written into the
+// forces' storage, which then becomes the history, and the old history's storage the forces.
+void World::PairList::replace_keys() {
+  const std::vector<std::uint64_t>& keys = next_key;
   const std::size_t n = keys.size();
-  std::vector<Vec3> new_xi(n, Vec3::Zero());
-  std::vector<std::uint8_t> new_touching(n, 0);
+  reserve_discarding(force, n);
+  force.resize(n);
+  reserve_discarding(next_touching, n);
+  next_touching.resize(n);
   // Carry the history (and whether the pair touched, so that a pair that has come apart
   // still gets its history reset) of pairs present in both the old and the new list.
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     while (o < key.size() && key[o] < keys[k]) ++o;
     if (o < key.size() && key[o] == keys[k]) {
-      new_xi[k] = xi[o];
-      new_touching[k] = touching[o];
+      force[k] = xi[o];
+      next_touching[k] = touching[o];
+    } else {
+      force[k].setZero();
+      next_touching[k] = 0;
     }
   }
-  key.swap(keys);
-  xi.swap(new_xi);
-  touching.swap(new_touching);
+  key.swap(next_key);
+  xi.swap(force);
+  touching.swap(next_touching);
+  reserve_discarding(force, n);
   force.assign(n, Vec3::Zero());
 }
 
@@ -728,18 +795,21 @@ void World::rebuild_neighbors() {
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
+  // Piece 0 writes into the kept buffer next_key, the others into lists of their own that
+  // are then appended to it.
   std::vector<std::vector<std::uint64_t>> piece_keys(pieces);
+  piece_keys[0].swap(sphere_pairs_.next_key);
   const long n_body_pairs = static_cast<long>(body_pairs_.size());
 #ifdef CLUMPDEM_OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
 #endif
   for (int piece = 0; piece < pieces; ++piece) {
     std::vector<std::uint64_t>& keys = piece_keys[piece];
-    keys.reserve((sphere_pairs_.size() + sphere_pairs_.size() / 4) / pieces + 16);
+    keys.clear();
     std::vector<std::pair<int, int>> candidates;
     auto test = [&](int i, int j) {
       if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
-        keys.push_back(pair_key(i, j));
+        push_key(keys, pair_key(i, j));
     };
     for (long e = n_body_pairs * piece / pieces; e < n_body_pairs * (piece + 1) / pieces; ++e) {
       auto [a, b] = body_pairs_[e];
@@ -770,39 +840,34 @@ void World::rebuild_neighbors() {
       }
     }
   }
-  // The pieces joined (each freed once copied), then sorted.
-  auto join = [](std::vector<std::vector<std::uint64_t>>& parts) {
-    std::vector<std::uint64_t> all;
-    all.swap(parts[0]);
-    std::size_t total = all.size();
-    for (std::size_t p = 1; p < parts.size(); ++p) total += parts[p].size();
-    all.reserve(total);
+  // The pieces joined into `into` (piece 0's storage; each other piece freed once copied).
+  auto join = [](std::vector<std::vector<std::uint64_t>>& parts, std::vector<std::uint64_t>& into) {
+    into.swap(parts[0]);
     for (std::size_t p = 1; p < parts.size(); ++p) {
-      all.insert(all.end(), parts[p].begin(), parts[p].end());
+      for (std::uint64_t k : parts[p]) push_key(into, k);
       std::vector<std::uint64_t>().swap(parts[p]);
     }
-    return all;
   };
-  std::vector<std::uint64_t> keys = join(piece_keys);
-  std::vector<std::uint64_t> scratch;
-  std::vector<int> count;
-  sort_keys(keys, n_spheres(), scratch, count);
-  sphere_pairs_.replace_keys(keys);
+  join(piece_keys, sphere_pairs_.next_key);
+  sort_keys(sphere_pairs_.next_key, n_spheres(), sort_bucket_);
+  sphere_pairs_.replace_keys();
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
   // the candidates are decided by the world-frame test. Pieces of consecutive bodies.
   const int n_walls = static_cast<int>(walls_.size());
   std::vector<std::vector<std::uint64_t>> piece_wall_keys(pieces);
+  piece_wall_keys[0].swap(wall_pairs_.next_key);
 #ifdef CLUMPDEM_OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
 #endif
   for (int piece = 0; piece < pieces; ++piece) {
     std::vector<std::uint64_t>& wall_keys = piece_wall_keys[piece];
+    wall_keys.clear();
     std::vector<int> members;
     auto wall_test = [&](int s, int w) {
       if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
-        wall_keys.push_back(pair_key(s, w));
+        push_key(wall_keys, pair_key(s, w));
     };
     const int b_end = static_cast<int>(static_cast<long>(n_bodies()) * (piece + 1) / pieces);
     for (int b = static_cast<int>(static_cast<long>(n_bodies()) * piece / pieces); b < b_end && n_walls > 0; ++b) {
@@ -824,14 +889,14 @@ void World::rebuild_neighbors() {
       }
     }
   }
-  std::vector<std::uint64_t> wall_keys = join(piece_wall_keys);
-  sort_keys(wall_keys, n_spheres(), scratch, count);
-  wall_pairs_.replace_keys(wall_keys);
+  join(piece_wall_keys, wall_pairs_.next_key);
+  sort_keys(wall_pairs_.next_key, n_spheres(), sort_bucket_);
+  wall_pairs_.replace_keys();
   build_pair_blocks();
   contact_ranges_ = 0;  // the contact partition follows the new lists when next needed
 
   rebuild_position_ = position_;
-  rebuild_orientation_ = orientation_;
+  if (!rebuild_orientation_.empty()) rebuild_orientation_ = orientation_;
   built_skin_ = sk;
   neighbors_valid_ = true;
   ++rebuilds_;
@@ -957,7 +1022,7 @@ const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
 // from its external load: the same sums, in the same order, whatever the number of threads.
 // A cross pair (second body in a later range) is evaluated first, by its first body's range,
 // and its result is then added by both ranges at its place in their order; every pair slot
-// (history, force, point) is written by one range only.
+// (history, force, touching flag) is written by one range only.
 void World::evaluate_contacts() {
   const double h = dt();
   auto surface_velocity = [&](int body, const Vec3& p) {
@@ -1271,7 +1336,13 @@ double World::potential_energy() const {
 // Normal and overlap are recomputed from the member positions, which have not moved since
 // the forces were evaluated (the second half kick changes velocities only).
 std::vector<ContactRecord> World::contacts() const {
+  // Counted first: the records are reserved at once, not grown by doubling (a record is 104
+  // bytes, and doubling would hold up to three times the final array at its last growth).
+  std::size_t n_touching = 0;
+  for (std::uint8_t t : sphere_pairs_.touching) n_touching += t != 0;
+  for (std::uint8_t t : wall_pairs_.touching) n_touching += t != 0;
   std::vector<ContactRecord> out;
+  out.reserve(n_touching);
   for (std::size_t k = 0; k < sphere_pairs_.size(); ++k) {
     if (!sphere_pairs_.touching[k]) continue;
     const int i = key_first(sphere_pairs_.key[k]), j = key_second(sphere_pairs_.key[k]);

@@ -125,7 +125,9 @@ class World {
   const std::vector<Vec3>& body_position() const { return position_; }              // (N x 3), m
   const std::vector<Quat>& body_orientation() const { return orientation_; }        // (N x 4), (w,x,y,z)
   const std::vector<Vec3>& body_velocity() const { return velocity_; }              // (N x 3), m/s
-  const std::vector<Vec3>& body_angular_velocity() const;  // (N x 3), rad/s, from L and q when asked
+  // (N x 3), rad/s, derived from L and q when asked for; the reference holds until the next
+  // step() or add_body() (ask again after those).
+  const std::vector<Vec3>& body_angular_velocity() const;
   const std::vector<Vec3>& body_angular_momentum() const { return angular_momentum_; }  // (N x 3), kg m^2/s
   const std::vector<Vec3>& body_force() const { return force_; }    // contact + external, N
   const std::vector<Vec3>& body_torque() const { return torque_; }  // about the COM, N m
@@ -178,9 +180,14 @@ class World {
     std::vector<Vec3> xi;            // tangential displacement, m
     std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
     std::vector<std::uint8_t> touching;
+    // Storage of the rebuild, kept so that rebuilds reuse it: the new keys are built in
+    // next_key (which then holds the old ones), the new touching flags in next_touching.
+    std::vector<std::uint64_t> next_key;
+    std::vector<std::uint8_t> next_touching;
     std::size_t size() const { return key.size(); }
-    // New keys (sorted); the history of keys also in the old list is carried over.
-    void replace_keys(std::vector<std::uint64_t>& keys);
+    // The keys in next_key (sorted) become the list; the history of keys also in the old list
+    // is carried over.
+    void replace_keys();
   };
   struct PairParams {
     double e_star, g_star, zeta_n, zeta_t, friction;
@@ -232,6 +239,7 @@ class World {
     std::vector<int> overlap_first, overlap;
   };
   std::vector<TemplateMidphase> template_midphase_;
+  std::vector<double> template_center_radius_;  // per template: largest |member centre|, m
   // Whether the surface point s of member `local` of `body` lies inside another member of it.
   bool buried(int body, int local, const Vec3& s) const;
   std::vector<Wall> walls_;
@@ -239,26 +247,31 @@ class World {
   // Body state (structure of arrays).
   std::vector<int> body_template_;
   std::vector<Vec3> position_, velocity_, angular_momentum_;
-  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step.
+  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step; empty
+  // (not held) from the start of step() until asked for again.
   mutable std::vector<Vec3> angular_velocity_;
   mutable bool angular_velocity_valid_ = true;
   std::vector<Quat> orientation_;
-  std::vector<Vec3> force_, torque_, external_force_, external_torque_;
-  bool external_loads_ = false;  // some body has a non-zero external load
+  std::vector<Vec3> force_, torque_;
+  // External loads, one per body; empty while every load is +0 (none set yet, or only +0
+  // ones), which is what they would hold (set_external_load()).
+  std::vector<Vec3> external_force_, external_torque_;
+  bool external_loads_ = false;  // some body has a non-zero external load (implies stored)
   // Whether the body pass has zeroed force_ and torque_ for the contact loop to sum into.
   bool forces_cleared_ = false;
   std::vector<int> body_first_sphere_;
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity_, contact_angular_velocity_;
-  // Pose at the last neighbour rebuild.
+  // Pose at the last neighbour rebuild; the orientations only once some body has a member
+  // centre off its COM (template_center_radius_ > 0), else empty.
   std::vector<Vec3> rebuild_position_;
   std::vector<Quat> rebuild_orientation_;
 
-  // Per-body constants: 1 / mass, principal inertia, whether it is isotropic (I1 = I2 = I3),
-  // the largest member-centre distance from the COM, and whether the body is one sphere
-  // centred at its COM (the fast path: no rotation of members).
-  std::vector<double> body_inv_mass_, body_inv_inertia_, body_center_radius_;  // 1/I1 if isotropic
-  std::vector<Vec3> body_inertia_;
+  // Per-body constants: 1 / mass, 1 / I1 (used if isotropic), whether it is isotropic (I1 =
+  // I2 = I3), and whether the body is one sphere centred at its COM (the fast path: no
+  // rotation of members). The principal inertia and the largest member-centre distance from
+  // the COM are the template's (templates_, template_center_radius_).
+  std::vector<double> body_inv_mass_, body_inv_inertia_;
   std::vector<std::uint8_t> body_isotropic_, body_plain_sphere_;
   // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres
   // with isotropic inertia, for the body kernel (set by prepare()).
@@ -273,6 +286,7 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
+  std::vector<int> sort_bucket_;  // scratch of the key sort (2 n_spheres + 1)
   // The partition of the contact loop (build_contact_partition()): range r takes the bodies
   // [range_body_[r], range_body_[r + 1]) and the sphere and wall pairs from range_pair_[r] and
   // range_wall_[r] whose (first) body is among them. Cross pairs (second body in a later
