@@ -49,40 +49,38 @@ void GridBroadPhase::find_pairs(const std::vector<Aabb>& boxes, std::vector<std:
   for (int i = 0; i < n; ++i)
     if (!all_finite(boxes[i].lower) || !all_finite(boxes[i].upper))
       fail("GridBroadPhase: box ", i, " is not finite: lower ", fmt(boxes[i].lower), ", upper ", fmt(boxes[i].upper));
-  if (levels_.empty()) levels_.resize(1);
-  std::vector<int>& ids = levels_[0].ids;
-  ids.resize(boxes.size());
-  for (int i = 0; i < n; ++i) ids[i] = i;
-  pairs_of(0, boxes, pairs);
+  pairs_of(0, n, boxes, pairs);
+  // The scratch is returned: kept, it would hold about 64 bytes per box between calls.
+  std::vector<Level>().swap(levels_);
 }
 
-void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) {
+void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
+                              std::vector<std::pair<int, int>>& pairs) {
   if (levels_.size() < static_cast<std::size_t>(depth) + 2) levels_.resize(depth + 2);
   Level& L = levels_[depth];
-  const int m = static_cast<int>(L.ids.size());
   if (m < 2) return;
+  // The level's boxes: all of them at depth 0, else those in ids.
+  auto box_of = [&](int k) { return depth == 0 ? k : L.ids[k]; };
   if (m <= kBrute) {
     for (int a = 0; a < m; ++a)
       for (int b = a + 1; b < m; ++b)
-        if (overlaps(boxes[L.ids[a]], boxes[L.ids[b]])) emit(L.ids[a], L.ids[b], pairs);
+        if (overlaps(boxes[box_of(a)], boxes[box_of(b)])) emit(box_of(a), box_of(b), pairs);
     return;
   }
 
-  // Largest extent of each box (corners sorted), and the cell size.
-  L.extent.resize(m);
+  // Largest extent of a box (corners sorted), and the cell size.
+  auto extent = [&](int k) {
+    const Aabb& b = boxes[box_of(k)];
+    return (b.upper - b.lower).cwiseAbs().maxCoeff();  // may be +inf for huge boxes
+  };
   double largest = 0.0;
-  for (int k = 0; k < m; ++k) {
-    const Aabb& b = boxes[L.ids[k]];
-    const double e = (b.upper - b.lower).cwiseAbs().maxCoeff();  // may be +inf for huge boxes
-    L.extent[k] = e;
-    largest = std::max(largest, e);
-  }
+  for (int k = 0; k < m; ++k) largest = std::max(largest, extent(k));
   double limit = largest;  // small boxes: extent <= limit
   if (depth < kMaxDepth) {
     // The quantile of an evenly strided sample (any limit is exact; this one only sets speed).
     const int stride = std::max(1, m / 4096);
     L.scratch.clear();
-    for (int k = 0; k < m; k += stride) L.scratch.push_back(L.extent[k]);
+    for (int k = 0; k < m; k += stride) L.scratch.push_back(extent(k));
     const auto at = L.scratch.begin() + static_cast<std::ptrdiff_t>(kPercentile * (L.scratch.size() - 1));
     std::nth_element(L.scratch.begin(), at, L.scratch.end());
     if (!(largest <= kAllIfWithin * *at)) limit = *at;
@@ -90,18 +88,18 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
   if (!std::isfinite(limit)) {  // boxes too large to grid: every pair tested
     for (int a = 0; a < m; ++a)
       for (int b = a + 1; b < m; ++b)
-        if (overlaps(boxes[L.ids[a]], boxes[L.ids[b]])) emit(L.ids[a], L.ids[b], pairs);
+        if (overlaps(boxes[box_of(a)], boxes[box_of(b)])) emit(box_of(a), box_of(b), pairs);
     return;
   }
   L.small.clear();
   L.big.clear();
-  for (int k = 0; k < m; ++k) (L.extent[k] <= limit ? L.small : L.big).push_back(k);
+  for (int k = 0; k < m; ++k) (extent(k) <= limit ? L.small : L.big).push_back(box_of(k));
   const int ns = static_cast<int>(L.small.size());
 
   // The grid spans the small boxes' lower corners (sorted corners).
   Vec3 o = Vec3::Constant(HUGE_VAL), top = Vec3::Constant(-HUGE_VAL);
   for (int k : L.small) {
-    const Aabb& b = boxes[L.ids[k]];
+    const Aabb& b = boxes[k];
     const Vec3 lower = b.lower.cwiseMin(b.upper);
     o = o.cwiseMin(lower);
     top = top.cwiseMax(lower);
@@ -129,7 +127,7 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
     for (int a = 0; a < 3; ++a) {
       L.scratch.resize(ns);
       for (int s = 0; s < ns; ++s) {
-        const Aabb& b = boxes[L.ids[L.small[s]]];
+        const Aabb& b = boxes[L.small[s]];
         L.scratch[s] = std::min(b.lower[a], b.upper[a]);
       }
       std::nth_element(L.scratch.begin(), L.scratch.begin() + lo_rank, L.scratch.end());
@@ -147,7 +145,7 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
     // Cannot build a sane grid (spread beyond a double's range): every pair tested.
     for (int a = 0; a < m; ++a)
       for (int b = a + 1; b < m; ++b)
-        if (overlaps(boxes[L.ids[a]], boxes[L.ids[b]])) emit(L.ids[a], L.ids[b], pairs);
+        if (overlaps(boxes[box_of(a)], boxes[box_of(b)])) emit(box_of(a), box_of(b), pairs);
     return;
   }
   const int dx = static_cast<int>(dims[0]), dy = static_cast<int>(dims[1]), dz = static_cast<int>(dims[2]);
@@ -159,18 +157,16 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
     return static_cast<int>(std::clamp(t, 0.0, dmax[a]));  // NaN-free: x and o finite, inv finite
   };
 
-  // Counting sort of the small boxes by cell.
-  L.cell.resize(ns);
-  L.start.assign(static_cast<std::size_t>(n_cells) + 1, 0);
-  for (int s = 0; s < ns; ++s) {
-    const Aabb& b = boxes[L.ids[L.small[s]]];
+  // The cell of a small box (its lower corner's).
+  auto cell_id = [&](const Aabb& b) {
     const int ix = cell_of(std::min(b.lower[0], b.upper[0]), 0);
     const int iy = cell_of(std::min(b.lower[1], b.upper[1]), 1);
     const int iz = cell_of(std::min(b.lower[2], b.upper[2]), 2);
-    const int id = ix + dx * (iy + dy * iz);
-    L.cell[s] = id;
-    ++L.start[id + 1];
-  }
+    return ix + dx * (iy + dy * iz);
+  };
+  // Counting sort of the small boxes by cell (the cells found again in the scatter, not kept).
+  L.start.assign(static_cast<std::size_t>(n_cells) + 1, 0);
+  for (int s = 0; s < ns; ++s) ++L.start[cell_id(boxes[L.small[s]]) + 1];
   for (int k = 0; k < n_cells; ++k) L.start[k + 1] += L.start[k];
   L.order.resize(ns);
   for (int a = 0; a < 3; ++a) {
@@ -180,10 +176,10 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
   {
     // Scatter; start[] is used as the running cursor and restored afterwards.
     for (int s = 0; s < ns; ++s) {
-      const int slot = L.start[L.cell[s]]++;
-      const int id = L.ids[L.small[s]];
-      const Aabb& b = boxes[id];
-      L.order[slot] = id;
+      const int box = L.small[s];
+      const Aabb& b = boxes[box];
+      const int slot = L.start[cell_id(b)]++;
+      L.order[slot] = box;
       for (int a = 0; a < 3; ++a) {
         L.lo[a][slot] = b.lower[a];
         L.hi[a][slot] = b.upper[a];
@@ -255,8 +251,7 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
   pairs.resize(count);
 
   // Big boxes against the small ones in the cells they cover (one cell lower included).
-  for (int k : L.big) {
-    const int id = L.ids[k];
+  for (int id : L.big) {
     const Aabb& b = boxes[id];
     int from[3], to[3];
     for (int a = 0; a < 3; ++a) {
@@ -277,9 +272,8 @@ void GridBroadPhase::pairs_of(int depth, const std::vector<Aabb>& boxes, std::ve
   // The big boxes among themselves, one level up (L is not used after this).
   if (L.big.size() >= 2) {
     std::vector<int>& next = levels_[depth + 1].ids;
-    next.resize(L.big.size());
-    for (std::size_t k = 0; k < L.big.size(); ++k) next[k] = L.ids[L.big[k]];
-    pairs_of(depth + 1, boxes, pairs);
+    next.assign(L.big.begin(), L.big.end());
+    pairs_of(depth + 1, static_cast<int>(next.size()), boxes, pairs);
   }
 }
 

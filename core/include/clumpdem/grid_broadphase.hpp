@@ -20,19 +20,18 @@ namespace clumpdem {
 // than a cell are "big": each is tested against the small boxes in the cells it covers, and
 // the big ones among themselves by the same method one level up (recursively). Cells are
 // bounded (about 2 per box): a scene too spread out (a body far away) clamps its outliers into
-// the border cells, which stays exact. State kept between calls is scratch memory only.
+// the border cells, which stays exact. No state is kept between calls.
 class GridBroadPhase : public BroadPhase {
  public:
   // boxes: one per body, m, all coordinates finite (std::invalid_argument otherwise).
   void find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) override;
   std::string name() const override { return "grid"; }
 
-  // Scratch of one level of the recursion (kept to avoid reallocating every call).
+  // Scratch of one level of the recursion (returned at the end of each call: about 64 bytes
+  // per box at level 0).
   struct Level {
-    std::vector<int> ids;          // box indices of this level's set
-    std::vector<double> extent;    // largest extent of each box in ids
-    std::vector<int> small, big;   // positions in ids
-    std::vector<std::int32_t> cell;  // cell of each small box
+    std::vector<int> ids;          // box indices of this level's set (level 0: all, not stored)
+    std::vector<int> small, big;   // box indices of the small and the big boxes
     std::vector<std::int32_t> start;  // counting sort: first slot of each cell, cells + 1
     std::vector<int> order;           // box index of each slot
     std::vector<double> lo[3], hi[3];  // boxes in slot order (flat, for the pair loops)
@@ -40,7 +39,8 @@ class GridBroadPhase : public BroadPhase {
   };
 
  private:
-  void pairs_of(int depth, const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs);
+  // Pairs among the level's m boxes.
+  void pairs_of(int depth, int m, const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs);
   std::vector<Level> levels_;
 };
 
