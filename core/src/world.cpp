@@ -117,16 +117,6 @@ void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<int>& 
   }
 }
 
-// Room for n elements; the contents are dropped. The old storage is released before the new
-// one is taken, and the new one has an eighth more room, so that lists that grow by a few
-// pairs do not take new storage at every rebuild.
-template <typename T>
-void reserve_discarding(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() >= n) return;
-  std::vector<T>().swap(v);
-  v.reserve(n + n / 8);
-}
-
 // push_back with growth by half the size (not doubling) for the key lists built at rebuilds.
 inline void push_key(std::vector<std::uint64_t>& keys, std::uint64_t k) {
   if (keys.size() == keys.capacity()) keys.reserve(keys.size() + keys.size() / 2 + 1024);
@@ -732,46 +722,87 @@ void World::finish_step(double h) {
   angular_velocity_valid_ = false;
 }
 
-// The lists' storage is reused from rebuild to rebuild. The forces and points are scratch
-// here: every rebuild is followed by an evaluation, which writes them for every touching slot
-// (the only slots they are read at) before any read; so the new history is written into the
-// forces' storage, which then becomes the history, and the old history's storage the forces.
-void World::PairList::replace_keys() {
-  const std::vector<std::uint64_t>& keys = next_key;
+// The history of the old slots with one (touching: a slot that does not touch has xi = +0,
+// which is what a new slot gets) is all a rebuild carries over; the rest is returned.
+void World::PairList::keep_touching() {
+  std::size_t m = 0;
+  for (std::uint8_t t : touching) m += t != 0;
+  std::vector<std::uint64_t> kept_key(m);
+  std::vector<Vec3> kept_xi(m);
+  for (std::size_t k = 0, e = 0; k < key.size(); ++k)
+    if (touching[k]) {
+      kept_key[e] = key[k];
+      kept_xi[e] = xi[k];
+      ++e;
+    }
+  key.swap(kept_key);
+  xi.swap(kept_xi);
+  std::vector<std::uint8_t>(m, 1).swap(touching);
+}
+
+void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
   const std::size_t n = keys.size();
-  reserve_discarding(force, n);
-  force.resize(n);
-  reserve_discarding(next_touching, n);
-  next_touching.resize(n);
+  std::vector<Vec3> new_xi(n);  // every slot written below
+  std::vector<std::uint8_t> new_touching(n);
   // Carry the history (and whether the pair touched, so that a pair that has come apart
   // still gets its history reset) of pairs present in both the old and the new list.
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     while (o < key.size() && key[o] < keys[k]) ++o;
     if (o < key.size() && key[o] == keys[k]) {
-      force[k] = xi[o];
-      next_touching[k] = touching[o];
+      new_xi[k] = xi[o];
+      new_touching[k] = touching[o];
     } else {
-      force[k].setZero();
-      next_touching[k] = 0;
+      new_xi[k].setZero();
+      new_touching[k] = 0;
     }
   }
-  key.swap(next_key);
-  xi.swap(force);
-  touching.swap(next_touching);
-  reserve_discarding(force, n);
+  key.swap(keys);
+  xi.swap(new_xi);
+  touching.swap(new_touching);
+  // The old keys and history are returned before the forces and points are taken.
+  std::vector<std::uint64_t>().swap(keys);
+  std::vector<Vec3>().swap(new_xi);
+  std::vector<std::uint8_t>().swap(new_touching);
   force.assign(n, Vec3::Zero());
-  reserve_discarding(point, n);
   point.assign(n, Vec3::Zero());
 }
 
 // Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
 // skin; tangential history carried over by key.
+//
+// Memory (docs/performance.md "Engine memory"): a rebuild works in the room of what it does not
+// need. The lists' forces and contact points are scratch at a rebuild (the evaluation that
+// follows every rebuild writes them at every touching slot, the only slots they are read at,
+// before any read), so their storage is returned first, and the old lists are cut down to their
+// touching slots; then the body boxes, the broadphase's pairs and scratch, the new keys and the
+// new history are each taken when needed and returned once used, and the forces and points
+// are taken again last. Nothing of it is kept between rebuilds.
 void World::rebuild_neighbors() {
+  try {
+    build_neighbor_lists();
+  } catch (...) {
+    // Lists left consistent (zero forces and points) and rebuilt before they are next used.
+    for (PairList* l : {&sphere_pairs_, &wall_pairs_}) {
+      l->force.assign(l->size(), Vec3::Zero());
+      l->point.assign(l->size(), Vec3::Zero());
+    }
+    neighbors_valid_ = false;
+    throw;
+  }
+}
+
+void World::build_neighbor_lists() {
   auto t0 = Clock::now();
   const double sk = effective_skin();
+  const std::size_t n_sphere_pairs = sphere_pairs_.size(), n_wall_pairs = wall_pairs_.size();
+  for (PairList* l : {&sphere_pairs_, &wall_pairs_}) {
+    std::vector<Vec3>().swap(l->force);
+    std::vector<Vec3>().swap(l->point);
+    l->keep_touching();
+  }
   // Body boxes, enlarged by half the skin on every side.
-  boxes_.resize(n_bodies());
+  std::vector<Aabb> boxes(n_bodies());
   for (int b = 0; b < n_bodies(); ++b) {
     const int first = body_first_sphere_[b];
     const int count = templates_[body_template_[b]]->n_spheres();
@@ -781,10 +812,11 @@ void World::rebuild_neighbors() {
       box.lower = box.lower.cwiseMin(sphere_position_[k] - r);
       box.upper = box.upper.cwiseMax(sphere_position_[k] + r);
     }
-    boxes_[b] = box;
+    boxes[b] = box;
   }
-  body_pairs_.clear();
-  broadphase_->find_pairs(boxes_, body_pairs_);
+  std::vector<std::pair<int, int>> body_pairs;
+  broadphase_->find_pairs(boxes, body_pairs);
+  std::vector<Aabb>().swap(boxes);
   auto t1 = Clock::now();
   stage_times_.broadphase += std::chrono::duration<double>(t1 - t0).count();
 
@@ -793,14 +825,14 @@ void World::rebuild_neighbors() {
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
-  std::vector<std::uint64_t>& keys = sphere_pairs_.next_key;  // kept between rebuilds
-  keys.clear();
+  std::vector<std::uint64_t> keys;
+  keys.reserve(n_sphere_pairs + n_sphere_pairs / 8 + 1024);
   std::vector<std::pair<int, int>> candidates;
   auto test = [&](int i, int j) {
     if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
       push_key(keys, pair_key(i, j));
   };
-  for (auto [a, b] : body_pairs_) {
+  for (auto [a, b] : body_pairs) {
     if (a > b) std::swap(a, b);
     const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
     const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
@@ -827,14 +859,16 @@ void World::rebuild_neighbors() {
         test(fa + jq, fb + ip);
     }
   }
-  sort_keys(keys, n_spheres(), sort_bucket_);
-  sphere_pairs_.replace_keys();
+  std::vector<std::pair<int, int>>().swap(body_pairs);
+  std::vector<int> bucket;
+  sort_keys(keys, n_spheres(), bucket);
+  sphere_pairs_.replace_keys(keys);
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
   // the candidates are decided by the world-frame test. Generated in key order.
-  std::vector<std::uint64_t>& wall_keys = wall_pairs_.next_key;
-  wall_keys.clear();
+  std::vector<std::uint64_t> wall_keys;
+  wall_keys.reserve(n_wall_pairs + n_wall_pairs / 8 + 1024);
   std::vector<int> members;
   const int n_walls = static_cast<int>(walls_.size());
   auto wall_test = [&](int s, int w) {
@@ -859,8 +893,9 @@ void World::rebuild_neighbors() {
       for (int k : members) wall_test(first + k, w);
     }
   }
-  sort_keys(wall_keys, n_spheres(), sort_bucket_);
-  wall_pairs_.replace_keys();
+  sort_keys(wall_keys, n_spheres(), bucket);
+  std::vector<int>().swap(bucket);
+  wall_pairs_.replace_keys(wall_keys);
   build_pair_blocks();
   scatter_threads_ = 0;  // the scatter partition follows the new lists when next needed
 

@@ -170,14 +170,12 @@ class World {
     std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
     std::vector<Vec3> point;         // last contact point, m
     std::vector<std::uint8_t> touching;
-    // Storage of the rebuild, kept so that rebuilds reuse it: the new keys are built in
-    // next_key (which then holds the old ones), the new touching flags in next_touching.
-    std::vector<std::uint64_t> next_key;
-    std::vector<std::uint8_t> next_touching;
     std::size_t size() const { return key.size(); }
-    // The keys in next_key (sorted) become the list; the history of keys also in the old list
-    // is carried over.
-    void replace_keys();
+    // Only the touching slots kept (keys, history), the others returned.
+    void keep_touching();
+    // New keys (sorted) become the list, `keys` is left empty; the history of keys also in the
+    // old list is carried over. The forces and points are taken afresh (zero).
+    void replace_keys(std::vector<std::uint64_t>& keys);
   };
   struct PairParams {
     double e_star, g_star, zeta_n, zeta_t, friction;
@@ -196,6 +194,7 @@ class World {
   bool rebuild_due(double moved_sq) const;
   void finish_step(double h);
   void rebuild_neighbors();
+  void build_neighbor_lists();
   void build_scatter_partition();
   void scatter_forces();
   void build_pair_blocks();
@@ -277,7 +276,6 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
-  std::vector<int> sort_bucket_;  // scratch of the key sort (2 n_spheres + 1)
   // The partition scatter_forces() adds the pair forces to the bodies by, with several
   // threads (build_scatter_partition()): range r takes bodies [scatter_body_[r],
   // scatter_body_[r + 1]), the sphere pairs [scatter_pair_[r], ..) and wall pairs
@@ -296,8 +294,6 @@ class World {
   StageTimes stage_times_;
   std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
   std::unique_ptr<BroadPhase> broadphase_;
-  std::vector<Aabb> boxes_;
-  std::vector<std::pair<int, int>> body_pairs_;
 
   struct WriterEntry {
     std::shared_ptr<Writer> writer;
