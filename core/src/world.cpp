@@ -413,7 +413,7 @@ bool World::has_openmp() {
 #endif
 }
 
-void World::prepare() {
+void World::prepare(bool stepping) {
   if (n_bodies() == 0) fail("the world has no bodies");
   if (!scene_checked_) check_scene();
   if (!(skin >= 0.0) || !std::isfinite(skin)) fail("skin must be >= 0 and finite (got ", skin, " m)");
@@ -443,6 +443,7 @@ void World::prepare() {
   if (!forces_valid_) {
     contact_velocity_ = velocity_;
     contact_angular_velocity_ = body_angular_velocity();
+    if (stepping) release_angular_velocity();  // before the rebuild takes its storage
     for (int b = 0; b < n_bodies(); ++b) update_spheres(b);
     double moved = 0.0;
     for (int b = 0; b < n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(b));
@@ -563,6 +564,13 @@ CLUMPDEM_BODY_STAGE void World::second_half_kick(int b, double h) {
   angular_momentum_[b] = l;
 }
 
+// w is derived from L and q again when next asked for: the values held until a step (given to
+// add_body, or derived) are stale after it, and their storage is returned.
+void World::release_angular_velocity() {
+  angular_velocity_valid_ = false;
+  std::vector<Vec3>().swap(angular_velocity_);
+}
+
 // Sized when asked for: step() releases the derived values it makes stale.
 const std::vector<Vec3>& World::body_angular_velocity() const {
   if (!angular_velocity_valid_) {
@@ -590,12 +598,9 @@ bool World::frame_due(double t) const {
 // arithmetic per body is the same either way.
 void World::step(long n) {
   if (n < 0) fail("step count must be >= 0 (got ", n, ")");
-  prepare();
+  prepare(n > 0);
   if (n == 0) return;
-  // w is derived from L and q again when next asked for; the values held until now (given
-  // to add_body, or derived) are stale after the first step, and their memory is returned.
-  angular_velocity_valid_ = false;
-  std::vector<Vec3>().swap(angular_velocity_);
+  release_angular_velocity();
   const double h = dt();
   const int nb = n_bodies();
   const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;

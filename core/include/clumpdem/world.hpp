@@ -187,7 +187,10 @@ class World {
   int material_index(const Material& m);
   void check_inside_walls(int body) const;
   void check_scene();
-  void prepare();
+  // Scene checks and the forces at the current state; `stepping`: steps follow (the derived
+  // angular velocities may then be released once used).
+  void prepare(bool stepping);
+  void release_angular_velocity();
   void prepare_bodies();
   void update_spheres(int body);
   double squared_displacement_since_rebuild(int body) const;
