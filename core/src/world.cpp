@@ -727,8 +727,9 @@ void World::finish_step(double h) {
   angular_velocity_valid_ = false;
 }
 
-// The history of the old slots with one (touching: a slot that does not touch has xi = +0,
-// which is what a new slot gets) is all a rebuild carries over; the rest is returned.
+// Only touching slots carry a history over a rebuild: a slot that does not touch has xi = +0
+// and touching = 0, which is what a new slot gets. The others are dropped, their storage
+// returned.
 void World::PairList::keep_touching() {
   std::size_t m = 0;
   for (std::uint8_t t : touching) m += t != 0;
