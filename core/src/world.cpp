@@ -117,16 +117,6 @@ void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<int>& 
   }
 }
 
-// Room for n elements; the contents are dropped. The old storage is released before the new
-// one is taken, and the new one has an eighth more room, so that lists that grow by a few
-// pairs do not take new storage at every rebuild.
-template <typename T>
-void reserve_discarding(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() >= n) return;
-  std::vector<T>().swap(v);
-  v.reserve(n + n / 8);
-}
-
 // push_back with growth by half the size (not doubling) for the key lists built at rebuilds.
 inline void push_key(std::vector<std::uint64_t>& keys, std::uint64_t k) {
   if (keys.size() == keys.capacity()) keys.reserve(keys.size() + keys.size() / 2 + 1024);
@@ -423,7 +413,7 @@ bool World::has_openmp() {
 #endif
 }
 
-void World::prepare() {
+void World::prepare(bool stepping) {
   if (n_bodies() == 0) fail("the world has no bodies");
   if (!scene_checked_) check_scene();
   if (!(skin >= 0.0) || !std::isfinite(skin)) fail("skin must be >= 0 and finite (got ", skin, " m)");
@@ -453,6 +443,7 @@ void World::prepare() {
   if (!forces_valid_) {
     contact_velocity_ = velocity_;
     contact_angular_velocity_ = body_angular_velocity();
+    if (stepping) release_angular_velocity();  // before the rebuild takes its storage
     for (int b = 0; b < n_bodies(); ++b) update_spheres(b);
     double moved = 0.0;
     for (int b = 0; b < n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(b));
@@ -573,6 +564,13 @@ CLUMPDEM_BODY_STAGE void World::second_half_kick(int b, double h) {
   angular_momentum_[b] = l;
 }
 
+// w is derived from L and q again when next asked for: the values held until a step (given to
+// add_body, or derived) are stale after it, and their storage is returned.
+void World::release_angular_velocity() {
+  angular_velocity_valid_ = false;
+  std::vector<Vec3>().swap(angular_velocity_);
+}
+
 // Sized when asked for: step() releases the derived values it makes stale.
 const std::vector<Vec3>& World::body_angular_velocity() const {
   if (!angular_velocity_valid_) {
@@ -600,12 +598,9 @@ bool World::frame_due(double t) const {
 // arithmetic per body is the same either way.
 void World::step(long n) {
   if (n < 0) fail("step count must be >= 0 (got ", n, ")");
-  prepare();
+  prepare(n > 0);
   if (n == 0) return;
-  // w is derived from L and q again when next asked for; the values held until now (given
-  // to add_body, or derived) are stale after the first step, and their memory is returned.
-  angular_velocity_valid_ = false;
-  std::vector<Vec3>().swap(angular_velocity_);
+  release_angular_velocity();
   const double h = dt();
   const int nb = n_bodies();
   const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;
@@ -732,47 +727,86 @@ void World::finish_step(double h) {
   angular_velocity_valid_ = false;
 }
 
-// The lists' storage is reused from rebuild to rebuild. The forces and points are scratch
-// here: every rebuild is followed by an evaluation, which writes them for every touching slot
-// (the only slots they are read at) before any read; so the new history is written into the
-// forces' storage, which then becomes the history, and the old history's storage the forces.
-void World::PairList::replace_keys() {
-  const std::vector<std::uint64_t>& keys = next_key;
+// Only touching slots carry a history over a rebuild: a slot that does not touch has xi = +0
+// and touching = 0, which is what a new slot gets. The others are dropped, their storage
+// returned.
+void World::PairList::keep_touching() {
+  std::size_t m = 0;
+  for (std::uint8_t t : touching) m += t != 0;
+  std::vector<std::uint64_t> kept_key(m);
+  std::vector<Vec3> kept_xi(m);
+  for (std::size_t k = 0, e = 0; k < key.size(); ++k)
+    if (touching[k]) {
+      kept_key[e] = key[k];
+      kept_xi[e] = xi[k];
+      ++e;
+    }
+  key.swap(kept_key);
+  xi.swap(kept_xi);
+  std::vector<std::uint8_t>(m, 1).swap(touching);
+}
+
+void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
   const std::size_t n = keys.size();
-  reserve_discarding(force, n);
-  force.resize(n);
-  reserve_discarding(next_touching, n);
-  next_touching.resize(n);
+  std::vector<Vec3> new_xi(n);  // every slot written below
+  std::vector<std::uint8_t> new_touching(n);
   // Carry the history (and whether the pair touched, so that a pair that has come apart
   // still gets its history reset) of pairs present in both the old and the new list.
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     while (o < key.size() && key[o] < keys[k]) ++o;
     if (o < key.size() && key[o] == keys[k]) {
-      force[k] = xi[o];
-      next_touching[k] = touching[o];
+      new_xi[k] = xi[o];
+      new_touching[k] = touching[o];
     } else {
-      force[k].setZero();
-      next_touching[k] = 0;
+      new_xi[k].setZero();
+      new_touching[k] = 0;
     }
   }
-  key.swap(next_key);
-  xi.swap(force);
-  touching.swap(next_touching);
-  reserve_discarding(force, n);
+  key.swap(keys);
+  xi.swap(new_xi);
+  touching.swap(new_touching);
+  // The old keys and history are returned before the forces are taken.
+  std::vector<std::uint64_t>().swap(keys);
+  std::vector<Vec3>().swap(new_xi);
+  std::vector<std::uint8_t>().swap(new_touching);
   force.assign(n, Vec3::Zero());
 }
 
 // Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
 // skin; tangential history carried over by key.
+//
+// Memory (docs/performance.md "Engine memory"): a rebuild works in the room of what it does not
+// need. The lists' forces are scratch at a rebuild (the evaluation that follows every rebuild
+// writes them at every touching slot, the only slots they are read at, before any read), so
+// their storage is returned first, and the old lists are cut down to their touching slots;
+// then the body boxes, the broadphase's pairs and scratch, the new keys and the new history
+// are each taken when needed and returned once used, and the forces are taken again last.
+// Nothing of it is kept between rebuilds.
 void World::rebuild_neighbors() {
+  try {
+    build_neighbor_lists();
+  } catch (...) {
+    // Lists left consistent (zero forces) and rebuilt before they are next used.
+    for (PairList* l : {&sphere_pairs_, &wall_pairs_}) l->force.assign(l->size(), Vec3::Zero());
+    neighbors_valid_ = false;
+    throw;
+  }
+}
+
+void World::build_neighbor_lists() {
   auto t0 = Clock::now();
   const double sk = effective_skin();
   // Pieces of the loops below, one per thread (each filling its own key list; the lists are
   // joined and sorted, so the result does not depend on the split).
   const int pieces = threads > 1 && n_bodies() >= kParallelMin ? threads : 1;
+  const std::size_t n_sphere_pairs = sphere_pairs_.size(), n_wall_pairs = wall_pairs_.size();
+  for (PairList* l : {&sphere_pairs_, &wall_pairs_}) {
+    std::vector<Vec3>().swap(l->force);
+    l->keep_touching();
+  }
   // Body boxes, enlarged by half the skin on every side.
-  boxes_.resize(n_bodies());
+  std::vector<Aabb> boxes(n_bodies());
   CLUMPDEM_PARALLEL_FOR(n_bodies())
   for (int b = 0; b < n_bodies(); ++b) {
     const int first = body_first_sphere_[b];
@@ -783,36 +817,45 @@ void World::rebuild_neighbors() {
       box.lower = box.lower.cwiseMin(sphere_position_[k] - r);
       box.upper = box.upper.cwiseMax(sphere_position_[k] + r);
     }
-    boxes_[b] = box;
+    boxes[b] = box;
   }
-  body_pairs_.clear();
-  broadphase_->find_pairs(boxes_, body_pairs_);
+  std::vector<std::pair<int, int>> body_pairs;
+  broadphase_->find_pairs(boxes, body_pairs);
+  std::vector<Aabb>().swap(boxes);
   auto t1 = Clock::now();
   stage_times_.broadphase += std::chrono::duration<double>(t1 - t0).count();
+
+  // The pieces' key lists joined into the first (each other piece returned once copied).
+  auto join = [](std::vector<std::vector<std::uint64_t>>& parts) {
+    std::vector<std::uint64_t> all;
+    all.swap(parts[0]);
+    for (std::size_t p = 1; p < parts.size(); ++p) {
+      for (std::uint64_t k : parts[p]) push_key(all, k);
+      std::vector<std::uint64_t>().swap(parts[p]);
+    }
+    return all;
+  };
 
   // Member sphere pairs of the candidate body pairs whose gap is below the skin. Two plain
   // spheres are tested directly; otherwise the midphase: the tree of the body with more
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
-  // Piece 0 writes into the kept buffer next_key, the others into lists of their own that
-  // are then appended to it.
   std::vector<std::vector<std::uint64_t>> piece_keys(pieces);
-  piece_keys[0].swap(sphere_pairs_.next_key);
-  const long n_body_pairs = static_cast<long>(body_pairs_.size());
+  const long n_body_pairs = static_cast<long>(body_pairs.size());
 #ifdef CLUMPDEM_OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
 #endif
   for (int piece = 0; piece < pieces; ++piece) {
     std::vector<std::uint64_t>& keys = piece_keys[piece];
-    keys.clear();
+    keys.reserve((n_sphere_pairs + n_sphere_pairs / 8) / pieces + 1024);
     std::vector<std::pair<int, int>> candidates;
     auto test = [&](int i, int j) {
       if ((sphere_position_[i] - sphere_position_[j]).norm() < sphere_radius_[i] + sphere_radius_[j] + sk)
         push_key(keys, pair_key(i, j));
     };
     for (long e = n_body_pairs * piece / pieces; e < n_body_pairs * (piece + 1) / pieces; ++e) {
-      auto [a, b] = body_pairs_[e];
+      auto [a, b] = body_pairs[e];
       if (a > b) std::swap(a, b);
       const int na = templates_[body_template_[a]]->n_spheres(), nb = templates_[body_template_[b]]->n_spheres();
       const int fa = body_first_sphere_[a], fb = body_first_sphere_[b];
@@ -840,30 +883,23 @@ void World::rebuild_neighbors() {
       }
     }
   }
-  // The pieces joined into `into` (piece 0's storage; each other piece freed once copied).
-  auto join = [](std::vector<std::vector<std::uint64_t>>& parts, std::vector<std::uint64_t>& into) {
-    into.swap(parts[0]);
-    for (std::size_t p = 1; p < parts.size(); ++p) {
-      for (std::uint64_t k : parts[p]) push_key(into, k);
-      std::vector<std::uint64_t>().swap(parts[p]);
-    }
-  };
-  join(piece_keys, sphere_pairs_.next_key);
-  sort_keys(sphere_pairs_.next_key, n_spheres(), sort_bucket_);
-  sphere_pairs_.replace_keys();
+  std::vector<std::pair<int, int>>().swap(body_pairs);
+  std::vector<std::uint64_t> keys = join(piece_keys);
+  std::vector<int> bucket;
+  sort_keys(keys, n_spheres(), bucket);
+  sphere_pairs_.replace_keys(keys);
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and
   // the candidates are decided by the world-frame test. Pieces of consecutive bodies.
   const int n_walls = static_cast<int>(walls_.size());
   std::vector<std::vector<std::uint64_t>> piece_wall_keys(pieces);
-  piece_wall_keys[0].swap(wall_pairs_.next_key);
 #ifdef CLUMPDEM_OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
 #endif
   for (int piece = 0; piece < pieces; ++piece) {
     std::vector<std::uint64_t>& wall_keys = piece_wall_keys[piece];
-    wall_keys.clear();
+    wall_keys.reserve((n_wall_pairs + n_wall_pairs / 8) / pieces + 1024);
     std::vector<int> members;
     auto wall_test = [&](int s, int w) {
       if ((sphere_position_[s] - walls_[w].point).dot(walls_[w].normal) < sphere_radius_[s] + sk)
@@ -889,9 +925,10 @@ void World::rebuild_neighbors() {
       }
     }
   }
-  join(piece_wall_keys, wall_pairs_.next_key);
-  sort_keys(wall_pairs_.next_key, n_spheres(), sort_bucket_);
-  wall_pairs_.replace_keys();
+  std::vector<std::uint64_t> wall_keys = join(piece_wall_keys);
+  sort_keys(wall_keys, n_spheres(), bucket);
+  std::vector<int>().swap(bucket);
+  wall_pairs_.replace_keys(wall_keys);
   build_pair_blocks();
   contact_ranges_ = 0;  // the contact partition follows the new lists when next needed
 

@@ -180,14 +180,12 @@ class World {
     std::vector<Vec3> xi;            // tangential displacement, m
     std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
     std::vector<std::uint8_t> touching;
-    // Storage of the rebuild, kept so that rebuilds reuse it: the new keys are built in
-    // next_key (which then holds the old ones), the new touching flags in next_touching.
-    std::vector<std::uint64_t> next_key;
-    std::vector<std::uint8_t> next_touching;
     std::size_t size() const { return key.size(); }
-    // The keys in next_key (sorted) become the list; the history of keys also in the old list
-    // is carried over.
-    void replace_keys();
+    // Only the touching slots kept (keys, history), the others returned.
+    void keep_touching();
+    // New keys (sorted) become the list, `keys` is left empty; the history of keys also in the
+    // old list is carried over. The forces are taken afresh (zero).
+    void replace_keys(std::vector<std::uint64_t>& keys);
   };
   struct PairParams {
     double e_star, g_star, zeta_n, zeta_t, friction;
@@ -199,13 +197,17 @@ class World {
   int material_index(const Material& m);
   void check_inside_walls(int body) const;
   void check_scene();
-  void prepare();
+  // Scene checks and the forces at the current state; `stepping`: steps follow (the derived
+  // angular velocities may then be released once used).
+  void prepare(bool stepping);
+  void release_angular_velocity();
   void prepare_bodies();
   void update_spheres(int body);
   double squared_displacement_since_rebuild(int body) const;
   bool rebuild_due(double moved_sq) const;
   void finish_step(double h);
   void rebuild_neighbors();
+  void build_neighbor_lists();
   void build_contact_partition(int ranges);
   void build_pair_blocks();
   void evaluate_contacts();
@@ -286,7 +288,6 @@ class World {
 
   // Neighbour lists, sorted by key, with tangential history.
   PairList sphere_pairs_, wall_pairs_;
-  std::vector<int> sort_bucket_;  // scratch of the key sort (2 n_spheres + 1)
   // The partition of the contact loop (build_contact_partition()): range r takes the bodies
   // [range_body_[r], range_body_[r + 1]) and the sphere and wall pairs from range_pair_[r] and
   // range_wall_[r] whose (first) body is among them. Cross pairs (second body in a later
@@ -308,8 +309,6 @@ class World {
   StageTimes stage_times_;
   std::map<std::uint64_t, double> group_stiffness_;  // body-pair damping: sum of sqrt(R* d) per group
   std::unique_ptr<BroadPhase> broadphase_;
-  std::vector<Aabb> boxes_;
-  std::vector<std::pair<int, int>> body_pairs_;
 
   struct WriterEntry {
     std::shared_ptr<Writer> writer;
