@@ -32,6 +32,7 @@ constexpr int kMaxDepth = 6;        // levels of big boxes before all are put in
 constexpr double kPercentile = 0.9;  // cell size: this quantile of the largest extents ...
 constexpr double kAllIfWithin = 2.0;  // ... or the largest, if within this factor of it
 constexpr double kMaxCells = 16777216.0;  // 2^24, keeps |cell index| far below 2^25
+constexpr int kParallelBoxes = 4096;      // fewer grid boxes: the pair loop runs on one thread
 
 inline void emit(int i, int j, std::vector<std::pair<int, int>>& pairs) {
   if (i < j)
@@ -50,8 +51,8 @@ void GridBroadPhase::find_pairs(const std::vector<Aabb>& boxes, std::vector<std:
     if (!all_finite(boxes[i].lower) || !all_finite(boxes[i].upper))
       fail("GridBroadPhase: box ", i, " is not finite: lower ", fmt(boxes[i].lower), ", upper ", fmt(boxes[i].upper));
   pairs_of(0, n, boxes, pairs);
-  // The scratch is returned: kept, it would hold about 64 bytes per box between calls.
-  std::vector<Level>().swap(levels_);
+  // The scratch (about 64 bytes per box) is kept for the next call: returning it and taking it
+  // afresh (page faults) made the 64,000-sphere rebuild's broadphase a third slower.
 }
 
 void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
@@ -198,57 +199,73 @@ void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
   const int* order = L.order.data();
   const std::int32_t* start = L.start.data();
 
-  // Pairs are written branch-free into `pairs`, grown ahead of each run of tests. The size is
-  // kept a little ahead of the pairs written (not doubled): the slots a resize fills are
-  // written, and so resident, whether used or not.
-  std::size_t count = pairs.size();
-  auto reserve = [&](std::size_t more) {
-    if (count + more > pairs.size()) pairs.resize(count + more + 4096);
-  };
-  // Box in slot a against the boxes in slots [b0, b1).
-  auto against = [&](int a, int b0, int b1) {
-    if (b0 >= b1) return;
-    reserve(static_cast<std::size_t>(b1 - b0));
-    const double ax0 = lx[a], ax1 = hx[a], ay0 = ly[a], ay1 = hy[a], az0 = lz[a], az1 = hz[a];
-    const int ia = order[a];
-    std::pair<int, int>* out = pairs.data();
-    for (int b = b0; b < b1; ++b) {
-      const bool hit = (ax0 <= hx[b]) & (lx[b] <= ax1) & (ay0 <= hy[b]) & (ly[b] <= ay1) & (az0 <= hz[b]) &
-                       (lz[b] <= az1);
-      const int ib = order[b];
-      out[count] = std::make_pair(std::min(ia, ib), std::max(ia, ib));
-      count += hit;
-    }
-  };
-  // Cells are numbered x fastest, so the cells ix-1..ix+1 of a row are one run of slots. Each
-  // cell pair once: the cell itself and the next in its row (slots after a), then the runs of
-  // three cells in the rows (dy, dz) = (1, 0), (-1, 1), (0, 1), (1, 1).
+  // Pairs are written branch-free into an output list, grown ahead of each run of tests. The
+  // size is kept a little ahead of the pairs written (not doubled): the slots a resize fills
+  // are written, and so resident, whether used or not. With `threads` > 1 (and enough boxes)
+  // the layers of cells are cut into one slab per thread, each with its own list (the first
+  // is `pairs`), appended in order afterwards; the pairs found are the same either way.
   static constexpr int kRows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (int iz = 0; iz < dz; ++iz)
-    for (int iy = 0; iy < dy; ++iy) {
-      int first[4];  // per neighbour row: the cell index of its x = 0, if the row exists
-      bool have[4];
-      for (int r = 0; r < 4; ++r) {
-        const int jy = iy + kRows[r][0], jz = iz + kRows[r][1];
-        have[r] = jy >= 0 && jy < dy && jz < dz;
-        first[r] = have[r] ? dx * (jy + dy * jz) : 0;
+  const int pieces = depth == 0 && ns >= kParallelBoxes ? std::max(1, std::min(threads, dz)) : 1;
+  std::vector<std::vector<std::pair<int, int>>> piece_pairs(pieces - 1);
+  auto slab = [&](int piece) {
+    std::vector<std::pair<int, int>>& out_pairs = piece == 0 ? pairs : piece_pairs[piece - 1];
+    std::size_t count = out_pairs.size();
+    auto reserve = [&](std::size_t more) {
+      if (count + more > out_pairs.size()) out_pairs.resize(count + more + 4096);
+    };
+    // Box in slot a against the boxes in slots [b0, b1).
+    auto against = [&](int a, int b0, int b1) {
+      if (b0 >= b1) return;
+      reserve(static_cast<std::size_t>(b1 - b0));
+      const double ax0 = lx[a], ax1 = hx[a], ay0 = ly[a], ay1 = hy[a], az0 = lz[a], az1 = hz[a];
+      const int ia = order[a];
+      std::pair<int, int>* out = out_pairs.data();
+      for (int b = b0; b < b1; ++b) {
+        const bool hit = (ax0 <= hx[b]) & (lx[b] <= ax1) & (ay0 <= hy[b]) & (ly[b] <= ay1) & (az0 <= hz[b]) &
+                         (lz[b] <= az1);
+        const int ib = order[b];
+        out[count] = std::make_pair(std::min(ia, ib), std::max(ia, ib));
+        count += hit;
       }
-      const int row = dx * (iy + dy * iz);
-      for (int ix = 0; ix < dx; ++ix) {
-        const int id = row + ix;
-        const int s0 = start[id], s1 = start[id + 1];
-        if (s0 == s1) continue;
-        const int same_end = start[id + (ix + 1 < dx ? 2 : 1)];
-        const int lo_x = std::max(ix - 1, 0), hi_x = std::min(ix + 1, dx - 1);
-        for (int a = s0; a < s1; ++a) against(a, a + 1, same_end);
+    };
+    // Cells are numbered x fastest, so the cells ix-1..ix+1 of a row are one run of slots. Each
+    // cell pair once: the cell itself and the next in its row (slots after a), then the runs of
+    // three cells in the rows (dy, dz) = (1, 0), (-1, 1), (0, 1), (1, 1).
+    const int z_end = static_cast<int>(static_cast<long>(dz) * (piece + 1) / pieces);
+    for (int iz = static_cast<int>(static_cast<long>(dz) * piece / pieces); iz < z_end; ++iz)
+      for (int iy = 0; iy < dy; ++iy) {
+        int first[4];  // per neighbour row: the cell index of its x = 0, if the row exists
+        bool have[4];
         for (int r = 0; r < 4; ++r) {
-          if (!have[r]) continue;
-          const int t0 = start[first[r] + lo_x], t1 = start[first[r] + hi_x + 1];
-          for (int a = s0; a < s1; ++a) against(a, t0, t1);
+          const int jy = iy + kRows[r][0], jz = iz + kRows[r][1];
+          have[r] = jy >= 0 && jy < dy && jz < dz;
+          first[r] = have[r] ? dx * (jy + dy * jz) : 0;
+        }
+        const int row = dx * (iy + dy * iz);
+        for (int ix = 0; ix < dx; ++ix) {
+          const int id = row + ix;
+          const int s0 = start[id], s1 = start[id + 1];
+          if (s0 == s1) continue;
+          const int same_end = start[id + (ix + 1 < dx ? 2 : 1)];
+          const int lo_x = std::max(ix - 1, 0), hi_x = std::min(ix + 1, dx - 1);
+          for (int a = s0; a < s1; ++a) against(a, a + 1, same_end);
+          for (int r = 0; r < 4; ++r) {
+            if (!have[r]) continue;
+            const int t0 = start[first[r] + lo_x], t1 = start[first[r] + hi_x + 1];
+            for (int a = s0; a < s1; ++a) against(a, t0, t1);
+          }
         }
       }
-    }
-  pairs.resize(count);
+    out_pairs.resize(count);
+  };
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(pieces) if (pieces > 1)
+#endif
+  for (int piece = 0; piece < pieces; ++piece) slab(piece);
+  for (std::vector<std::pair<int, int>>& part : piece_pairs) {
+    pairs.insert(pairs.end(), part.begin(), part.end());
+    std::vector<std::pair<int, int>>().swap(part);
+  }
 
   // Big boxes against the small ones in the cells they cover (one cell lower included).
   for (int id : L.big) {

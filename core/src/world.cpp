@@ -820,6 +820,7 @@ void World::build_neighbor_lists() {
     boxes[b] = box;
   }
   std::vector<std::pair<int, int>> body_pairs;
+  if (auto* grid = dynamic_cast<GridBroadPhase*>(broadphase_.get())) grid->threads = pieces;
   broadphase_->find_pairs(boxes, body_pairs);
   std::vector<Aabb>().swap(boxes);
   auto t1 = Clock::now();

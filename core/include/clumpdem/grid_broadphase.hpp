@@ -20,15 +20,17 @@ namespace clumpdem {
 // than a cell are "big": each is tested against the small boxes in the cells it covers, and
 // the big ones among themselves by the same method one level up (recursively). Cells are
 // bounded (about 2 per box): a scene too spread out (a body far away) clamps its outliers into
-// the border cells, which stays exact. No state is kept between calls.
+// the border cells, which stays exact. State kept between calls is scratch memory only.
 class GridBroadPhase : public BroadPhase {
  public:
   // boxes: one per body, m, all coordinates finite (std::invalid_argument otherwise).
   void find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) override;
   std::string name() const override { return "grid"; }
+  // Threads the pair loop may use (OpenMP; World sets its own count before each call).
+  int threads = 1;
 
-  // Scratch of one level of the recursion (returned at the end of each call: about 64 bytes
-  // per box at level 0).
+  // Scratch of one level of the recursion (kept between calls, so that a call does not take
+  // fresh pages: about 64 bytes per box at level 0).
   struct Level {
     std::vector<int> ids;          // box indices of this level's set (level 0: all, not stored)
     std::vector<int> small, big;   // box indices of the small and the big boxes
