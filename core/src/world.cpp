@@ -996,8 +996,29 @@ void World::build_pair_blocks() {
 // here: 2026-12-13.)
 void World::build_contact_partition(int ranges) {
   const int nb = n_bodies();
-  range_body_.resize(ranges + 1);
-  for (int r = 0; r <= ranges; ++r) range_body_[r] = static_cast<int>(static_cast<long>(nb) * r / ranges);
+  // Ranges of about equal work: a candidate pair (sphere or wall) counts 1, and kTouchWeight
+  // more when it touched at the last evaluation (the contact law). Only speed depends on this.
+  constexpr double kTouchWeight = 2.0;
+  const PairList& sp = sphere_pairs_;
+  const PairList& wp = wall_pairs_;
+  double total = 0.0;
+  for (std::uint8_t t : sp.touching) total += 1.0 + kTouchWeight * t;
+  for (std::uint8_t t : wp.touching) total += 1.0 + kTouchWeight * t;
+  range_body_.assign(ranges + 1, nb);
+  range_body_[0] = 0;
+  double done = 0.0;
+  int r = 1;
+  for (std::size_t k = 0, q = 0; r < ranges;) {
+    // `done`: the work of the bodies before `next`, the first body with pairs left.
+    const int b = k < sp.size() ? sphere_body_[key_first(sp.key[k])] : nb;
+    const int c = q < wp.size() ? sphere_body_[key_first(wp.key[q])] : nb;
+    const int next = std::min(b, c);
+    if (next == nb) break;
+    for (; r < ranges && done >= total * r / ranges; ++r) range_body_[r] = next;
+    for (; k < sp.size() && sphere_body_[key_first(sp.key[k])] == next; ++k) done += 1.0 + kTouchWeight * sp.touching[k];
+    for (; q < wp.size() && sphere_body_[key_first(wp.key[q])] == next; ++q) done += 1.0 + kTouchWeight * wp.touching[q];
+  }
+  for (; r < ranges; ++r) range_body_[r] = std::max(range_body_[r - 1], static_cast<int>(static_cast<long>(nb) * r / ranges));
   auto first_at = [&](const PairList& list, int body) {
     const auto it = std::partition_point(list.key.begin(), list.key.end(),
                                          [&](std::uint64_t k) { return sphere_body_[key_first(k)] < body; });
@@ -1058,9 +1079,9 @@ const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
 // (build_contact_partition(); one per thread) adds its pairs' forces and torques to its
 // bodies as it goes, every body's terms in ascending pair order (sphere pairs, then walls)
 // from its external load: the same sums, in the same order, whatever the number of threads.
-// A cross pair (second body in a later range) is evaluated first, by its first body's range,
-// and its result is then added by both ranges at its place in their order; every pair slot
-// (history, force, touching flag) is written by one range only.
+// A cross pair (second body in a later range) is evaluated first (the cross pairs shared out
+// among the threads), and its result is then added by both ranges at its place in their
+// order; every pair slot (history, force, touching flag) is written by one thread only.
 void World::evaluate_contacts() {
   const double h = dt();
   auto surface_velocity = [&](int body, const Vec3& p) {
@@ -1154,12 +1175,15 @@ void World::evaluate_contacts() {
     sp.touching[k] = 1;
     return true;
   };
-  // Cross pairs first, each by its first body's range, their results kept for both ranges.
+  // Cross pairs first, in equal shares per thread (any thread may: each pair writes only its
+  // own slot, and no range touches a cross pair's slot afterwards), their results kept for
+  // both ranges.
+  const long n_cross = static_cast<long>(cross_pair_.size());
 #ifdef CLUMPDEM_OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(ranges) if (ranges > 1)
 #endif
   for (int r = 0; r < ranges; ++r)
-    for (long e = cross_first_[r]; e < cross_first_[r + 1]; ++e) {
+    for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
       cross_touching_[e] = evaluate_pair(cross_pair_[e], cross_point_[e]);
     }
 
