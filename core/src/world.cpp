@@ -66,9 +66,8 @@ inline Quat leapfrog_isotropic(const Quat& q, const Vec3& w_now, const Vec3& w_h
   return quat_mul(c, q) * inverse_sqrt_near_one(c.squaredNorm() * q.squaredNorm());
 }
 
-// Whether any component of a or b is non-zero (+0 and -0 count as zero): the bit patterns
-// OR-ed together, sign bits dropped; no floating-point compares.
-inline bool any_nonzero(const Vec3& a, const Vec3& b) {
+// The bit patterns of a's and b's components OR-ed together (no floating-point compares).
+inline std::uint64_t or_bits(const Vec3& a, const Vec3& b) {
   std::uint64_t bits = 0;
   for (int k = 0; k < 3; ++k) {
     std::uint64_t x, y;
@@ -76,20 +75,14 @@ inline bool any_nonzero(const Vec3& a, const Vec3& b) {
     std::memcpy(&y, &b[k], sizeof y);
     bits |= x | y;
   }
-  return (bits & 0x7fffffffffffffffull) != 0;
+  return bits;
 }
 
+// Whether any component of a or b is non-zero (+0 and -0 count as zero): sign bits dropped.
+inline bool any_nonzero(const Vec3& a, const Vec3& b) { return (or_bits(a, b) & 0x7fffffffffffffffull) != 0; }
+
 // Whether any bit of a or b is set: false only when every component is +0.
-inline bool any_bits(const Vec3& a, const Vec3& b) {
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 3; ++k) {
-    std::uint64_t x, y;
-    std::memcpy(&x, &a[k], sizeof x);
-    std::memcpy(&y, &b[k], sizeof y);
-    bits |= x | y;
-  }
-  return bits != 0;
-}
+inline bool any_bits(const Vec3& a, const Vec3& b) { return or_bits(a, b) != 0; }
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }

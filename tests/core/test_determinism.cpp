@@ -85,6 +85,14 @@ std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl,
   return w;
 }
 
+// Two overlapping spheres of 0.6 mm, centres 0.8 mm apart (mass summed over the members).
+TemplatePtr two_sphere_clump(const SceneMaterials& m) {
+  const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
+  const std::vector<double> radii{0.6e-3, 0.6e-3};
+  return Template::from_spheres(centers, radii, m.grain,
+                                naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+}
+
 }  // namespace
 
 // ~50 bodies (spheres of three sizes and clumps) in a box with friction, 2000 steps.
@@ -162,10 +170,7 @@ TEST(Determinism, ThreadCountWithBodiesInRandomOrder) {
   if (!World::has_openmp()) GTEST_SKIP() << "built without OpenMP";
   SceneMaterials m;
   auto ball = Template::sphere(1e-3, m.grain);
-  const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
-  const std::vector<double> radii{0.6e-3, 0.6e-3};
-  auto dimer = Template::from_spheres(centers, radii, m.grain,
-                                      naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  auto dimer = two_sphere_clump(m);
   std::vector<std::unique_ptr<World>> worlds;
   for (int threads : {1, 2, 3}) {
     worlds.push_back(lattice(m, ball, 16, 8, 2.2e-3, 0.01, threads, false, dimer, 29, 0, nullptr, 0, true));
@@ -189,10 +194,7 @@ TEST(VectorKernels, MatchScalarBitForBit) {
   std::printf("  [measured] vector kernels: %s\n", World::vector_kernel_isa().c_str());
   SceneMaterials m;
   auto ball = Template::sphere(1e-3, m.grain);
-  const std::vector<Vec3> centers{Vec3(-0.4e-3, 0, 0), Vec3(0.4e-3, 0, 0)};
-  const std::vector<double> radii{0.6e-3, 0.6e-3};
-  auto dimer = Template::from_spheres(centers, radii, m.grain,
-                                      naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  auto dimer = two_sphere_clump(m);
   auto small = Template::sphere(0.7e-3, m.grain);
   for (int threads : {1, 2}) {
     if (threads > 1 && !World::has_openmp()) continue;

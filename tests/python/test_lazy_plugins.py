@@ -30,20 +30,14 @@ CHILD = textwrap.dedent(r"""
     w.add_body(ball, position=(0, 0, 0.02))
     w.step(10)
     print("grid", mapped(*HEAVY))
-    if "bullet" in sys.argv:
-        w = cd.World(broadphase="bullet")
-        w.set_interaction(m, m, restitution=0.5)
-        w.add_body(ball, position=(0, 0, 0.02))
-        w.add_body(ball, position=(0, 0, 0.0405))
-        w.step(10)
-        print("bullet", w.broadphase, mapped(*HEAVY))
-    if "ode" in sys.argv:
-        w = cd.World(broadphase="ode_sap")
-        w.set_interaction(m, m, restitution=0.5)
-        w.add_body(ball, position=(0, 0, 0.02))
-        w.add_body(ball, position=(0, 0, 0.0405))
-        w.step(10)
-        print("ode", w.broadphase, mapped(*HEAVY))
+    for plugin, broadphase in (("bullet", "bullet"), ("ode", "ode_sap")):
+        if plugin in sys.argv:
+            w = cd.World(broadphase=broadphase)
+            w.set_interaction(m, m, restitution=0.5)
+            w.add_body(ball, position=(0, 0, 0.02))
+            w.add_body(ball, position=(0, 0, 0.0405))
+            w.step(10)
+            print(plugin, w.broadphase, mapped(*HEAVY))
     if "hdf5" in sys.argv:
         out = sys.argv[-1]
         w.record(os.path.join(out, "run.h5"), every=1e-4)
