@@ -1168,18 +1168,6 @@ void World::evaluate_contacts() {
     sp.touching[k] = 1;
     return true;
   };
-  // Cross pairs first, in equal shares per thread (any thread may: each pair writes only its
-  // own slot, and no range touches a cross pair's slot afterwards), their results kept for
-  // both ranges.
-  const long n_cross = static_cast<long>(cross_pair_.size());
-#ifdef CLUMPDEM_OPENMP
-#pragma omp parallel for schedule(static, 1) num_threads(ranges) if (ranges > 1)
-#endif
-  for (int r = 0; r < ranges; ++r)
-    for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
-      cross_touching_[e] = evaluate_pair(cross_pair_[e], cross_point_[e]);
-    }
-
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
   // (the same arithmetic, bit for bit); with body-pair damping, whose share differs per pair,
   // and elsewhere, pair by pair.
@@ -1200,8 +1188,24 @@ void World::evaluate_contacts() {
                                  sp.xi.empty() ? nullptr : sp.xi[0].data(),
                                  nullptr};
   PairList& wp = wall_pairs_;
+  // Cross pairs first, in equal shares per thread (any thread may: each pair writes only its
+  // own slot, and no range touches a cross pair's slot afterwards), their results kept for
+  // both ranges; then (after the barrier of the first loop) the ranges. One parallel region.
+  const long n_cross = static_cast<long>(cross_pair_.size());
 #ifdef CLUMPDEM_OPENMP
-#pragma omp parallel for schedule(static, 1) num_threads(ranges) if (ranges > 1)
+#pragma omp parallel num_threads(ranges) if (ranges > 1)
+#endif
+  {
+#ifdef CLUMPDEM_OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+  for (int r = 0; r < ranges; ++r)
+    for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
+      cross_touching_[e] = evaluate_pair(cross_pair_[e], cross_point_[e]);
+    }
+
+#ifdef CLUMPDEM_OPENMP
+#pragma omp for schedule(static, 1)
 #endif
   for (int r = 0; r < ranges; ++r) {
     const int b_end = range_body_[r + 1];
@@ -1367,6 +1371,7 @@ void World::evaluate_contacts() {
     }
     for (; q < w1; ++q) scalar_wall(q);
   }
+  }  // the parallel region
   forces_cleared_ = false;
 }
 
