@@ -201,11 +201,11 @@ void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
 
   // Pairs are written branch-free into an output list, grown ahead of each run of tests. The
   // size is kept a little ahead of the pairs written (not doubled): the slots a resize fills
-  // are written, and so resident, whether used or not. With `threads` > 1 (and enough boxes)
+  // are written, and so resident, whether used or not. With set_threads() > 1 (and enough boxes)
   // the layers of cells are cut into one slab per thread, each with its own list (the first
   // is `pairs`), appended in order afterwards; the pairs found are the same either way.
   static constexpr int kRows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  const int pieces = depth == 0 && ns >= kParallelBoxes ? std::max(1, std::min(threads, dz)) : 1;
+  const int pieces = depth == 0 && ns >= kParallelBoxes ? std::max(1, std::min(threads_, dz)) : 1;
   std::vector<std::vector<std::pair<int, int>>> piece_pairs(pieces - 1);
   auto slab = [&](int piece) {
     std::vector<std::pair<int, int>>& out_pairs = piece == 0 ? pairs : piece_pairs[piece - 1];

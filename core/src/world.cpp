@@ -813,7 +813,7 @@ void World::build_neighbor_lists() {
     boxes[b] = box;
   }
   std::vector<std::pair<int, int>> body_pairs;
-  if (auto* grid = dynamic_cast<GridBroadPhase*>(broadphase_.get())) grid->threads = pieces;
+  broadphase_->set_threads(pieces);
   broadphase_->find_pairs(boxes, body_pairs);
   std::vector<Aabb>().swap(boxes);
   auto t1 = Clock::now();
@@ -939,35 +939,30 @@ void World::build_neighbor_lists() {
 void World::build_pair_blocks() {
   const int nm = static_cast<int>(materials_.size());
   constexpr long kb = detail::kKernelBlock;
-  const long n = static_cast<long>(sphere_pairs_.size());
-  pair_block_law_.assign((n + kb - 1) / kb, -1);
-  CLUMPDEM_PARALLEL_FOR(n)
-  for (long blk = 0; blk < n / kb; ++blk) {
-    int law = -1;
-    bool ok = true;
-    for (long q = kb * blk; q < kb * (blk + 1) && ok; ++q) {
-      const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
-      const int lq = sphere_material_[i] * nm + sphere_material_[j];
-      ok = body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]] && (law < 0 || lq == law);
-      law = lq;
+  // Per whole block of `list`: the law when law_of(q) (-1: not for the kernel) is one for all.
+  auto block_laws = [&](const PairList& list, std::vector<int>& out, auto law_of) {
+    const long n = static_cast<long>(list.size());
+    out.assign((n + kb - 1) / kb, -1);
+    CLUMPDEM_PARALLEL_FOR(n)
+    for (long blk = 0; blk < n / kb; ++blk) {
+      const int law = law_of(kb * blk);
+      bool ok = law >= 0;
+      for (long q = kb * blk + 1; q < kb * (blk + 1) && ok; ++q) ok = law_of(q) == law;
+      if (ok) out[blk] = law;
     }
-    if (ok) pair_block_law_[blk] = law;
-  }
+  };
+  block_laws(sphere_pairs_, pair_block_law_, [&](long q) {
+    const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
+    return body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]]
+               ? sphere_material_[i] * nm + sphere_material_[j]
+               : -1;
+  });
   // The same for sphere-wall pairs; the walls packed for the kernel.
-  const long nw = static_cast<long>(wall_pairs_.size());
-  wall_block_law_.assign((nw + kb - 1) / kb, -1);
-  CLUMPDEM_PARALLEL_FOR(nw)
-  for (long blk = 0; blk < nw / kb; ++blk) {
-    int law = -1;
-    bool ok = true;
-    for (long q = kb * blk; q < kb * (blk + 1) && ok; ++q) {
-      const int i = key_first(wall_pairs_.key[q]);
-      const int lq = sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material;
-      ok = body_plain_sphere_[sphere_body_[i]] && (law < 0 || lq == law);
-      law = lq;
-    }
-    if (ok) wall_block_law_[blk] = law;
-  }
+  block_laws(wall_pairs_, wall_block_law_, [&](long q) {
+    const int i = key_first(wall_pairs_.key[q]);
+    return body_plain_sphere_[sphere_body_[i]] ? sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material
+                                               : -1;
+  });
   wall_data_.assign(8 * walls_.size(), 0.0);
   for (std::size_t w = 0; w < walls_.size(); ++w)
     for (int c = 0; c < 3; ++c) {

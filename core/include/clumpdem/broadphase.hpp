@@ -25,6 +25,9 @@ class BroadPhase {
   // are only ever appended), and the implementation may keep state between calls.
   virtual void find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) = 0;
   virtual std::string name() const = 0;
+  // How many threads find_pairs() may use (the World passes its own count before each call);
+  // a back end that cannot use them ignores it.
+  virtual void set_threads(int) {}
 };
 
 // O(n^2) twin: every pair tested. Obviously correct; for tests and tiny scenes.

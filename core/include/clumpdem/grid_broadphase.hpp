@@ -26,8 +26,8 @@ class GridBroadPhase : public BroadPhase {
   // boxes: one per body, m, all coordinates finite (std::invalid_argument otherwise).
   void find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) override;
   std::string name() const override { return "grid"; }
-  // Threads the pair loop may use (OpenMP; World sets its own count before each call).
-  int threads = 1;
+  // Threads the pair loop may use (OpenMP).
+  void set_threads(int threads) override { threads_ = threads; }
 
   // Scratch of one level of the recursion (kept between calls, so that a call does not take
   // fresh pages: about 64 bytes per box at level 0).
@@ -44,6 +44,7 @@ class GridBroadPhase : public BroadPhase {
   // Pairs among the level's m boxes.
   void pairs_of(int depth, int m, const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs);
   std::vector<Level> levels_;
+  int threads_ = 1;
 };
 
 }  // namespace clumpdem
