@@ -3,6 +3,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(clumpdem_core
   src/material.cpp
   src/contact_law.cpp
+  src/contact_models.cpp
   src/mass_properties.cpp
   src/template.cpp
   src/broadphase.cpp
@@ -23,6 +24,7 @@ set_target_properties(clumpdem_core PROPERTIES EXPORT_NAME core OUTPUT_NAME clum
 target_include_directories(clumpdem_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(clumpdem_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(clumpdem_core PUBLIC Eigen3::Eigen)
 target_compile_options(clumpdem_core PRIVATE -Wall -Wextra)
 # The vector kernels (src/sphere_kernels*.cpp): each instruction set's file is compiled for

@@ -63,6 +63,7 @@ Interaction Interaction::from_damping_ratio(double zeta_n, double friction, doub
   Interaction it;
   it.damping_ratio = zeta_n;
   it.tangential_damping_ratio = tangential_damping_ratio >= 0.0 ? tangential_damping_ratio : zeta_n;
+  it.tangential_damping_given = tangential_damping_ratio >= 0.0;
   it.friction = friction;
   it.clamp_normal_force = clamp_normal_force;
   it.restitution = -1.0;

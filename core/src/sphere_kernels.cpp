@@ -52,8 +52,8 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
                               : avx2::kick_drift_spheres8(block, gravity, h, second_kick, clear);
 }
 
-unsigned sphere_walls8(const WallBlock& block, const PairLaw& law) {
-  return isa() == Isa::avx512 ? avx512::sphere_walls8(block, law) : avx2::sphere_walls8(block, law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt) {
+  return isa() == Isa::avx512 ? avx512::sphere_walls8(block, law, dt) : avx2::sphere_walls8(block, law, dt);
 }
 
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out) {
@@ -61,17 +61,17 @@ unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs
                               : avx2::sphere_pair_geometry8(block, first, out);
 }
 
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset) {
   if (isa() == Isa::avx512)
-    avx512::sphere_pair_law8(arrays, law, pairs, offset);
+    avx512::sphere_pair_law8(arrays, law, dt, pairs, offset);
   else
-    avx2::sphere_pair_law8(arrays, law, pairs, offset);
+    avx2::sphere_pair_law8(arrays, law, dt, pairs, offset);
 }
 #else
 double kick_drift_spheres8(const SphereBlock&, const double*, double, bool, bool) { return 0.0; }
-unsigned sphere_walls8(const WallBlock&, const PairLaw&) { return 0; }
+unsigned sphere_walls8(const WallBlock&, const PairLaw&, double) { return 0; }
 unsigned sphere_pair_geometry8(const PairBlock&, long, TouchingPairs&) { return 0; }
-void sphere_pair_law8(const PairBlock&, const PairLaw&, TouchingPairs&, int) {}
+void sphere_pair_law8(const PairBlock&, const PairLaw&, double, TouchingPairs&, int) {}
 #endif
 
 }  // namespace clumpdem::detail

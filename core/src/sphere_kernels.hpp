@@ -12,6 +12,8 @@
 
 #include <cstdint>
 
+#include "clumpdem/pair_law.hpp"
+
 namespace clumpdem::detail {
 
 // Bodies and pairs per kernel call.
@@ -65,12 +67,6 @@ struct WallBlock {
   std::uint8_t* touching;
   double* torque;  // out, 24 doubles: x, y, z runs of the torque on each pair's body (about its centre)
 };
-// The contact-law parameters of the material pair (ContactInput's), and the time step.
-struct PairLaw {
-  double e_star, g_star, zeta_n, zeta_t, friction, tangential_root_ratio, dt;
-  bool clamp_normal_force;
-};
-
 // The instruction set the kernels run with here: "avx512", "avx2", or "" (none: the scalar
 // path only).
 const char* sphere_kernels_isa();
@@ -86,7 +82,7 @@ double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], do
 // a mask with bit k set when pair k touches; the caller adds those forces (and `torque`) to
 // the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point are
 // not meaningful).
-unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt);
 
 // The sphere-pair update in two passes, so that the contact law runs on full vectors of
 // touching pairs only: sphere_pair_geometry8() tests a block and appends its touching pairs
@@ -107,21 +103,21 @@ struct TouchingPairs {
 // zeroes the history of pairs that came apart, appends the touching ones; returns their mask.
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
 // The law for entries [offset, offset + 8) (PairBlock: the whole arrays, xi at pair 0).
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);
 
 namespace avx2 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
                            bool clear);
-unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);
 }  // namespace avx2
 namespace avx512 {
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
                            bool clear);
-unsigned sphere_walls8(const WallBlock& block, const PairLaw& law);
+unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);
 }  // namespace avx512
 
 }  // namespace clumpdem::detail

@@ -142,7 +142,7 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
   return m0 > m1 ? m0 : m1;
 }
 
-unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) {
+unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) {
   WallBlock lo = b, hi = b;
   double t[2][12];
   lo.torque = t[0];
@@ -152,7 +152,7 @@ unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) {
   hi.point += 12;
   hi.touching += 4;
   hi.torque = t[1];
-  const unsigned bits = K::walls(lo, law) | (K::walls(hi, law) << 4);
+  const unsigned bits = K::walls(lo, law, dt) | (K::walls(hi, law, dt) << 4);
   for (int h = 0; h < 2; ++h)
     for (int c = 0; c < 3; ++c)
       for (int q = 0; q < 4; ++q) b.torque[8 * c + 4 * h + q] = t[h][4 * c + q];
@@ -167,9 +167,9 @@ unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& ou
   return K::pair_geometry(b, first, out) | (K::pair_geometry(hi, first + 4, out) << 4);
 }
 
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
-  K::pair_law(arrays, law, pairs, offset);
-  K::pair_law(arrays, law, pairs, offset + 4);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset) {
+  K::pair_law(arrays, law, dt, pairs, offset);
+  K::pair_law(arrays, law, dt, pairs, offset + 4);
 }
 
 }  // namespace clumpdem::detail::avx2

@@ -149,14 +149,14 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
   return K::kick_drift(b, gravity, h, second_kick, clear);
 }
 
-unsigned sphere_walls8(const WallBlock& b, const PairLaw& law) { return K::walls(b, law); }
+unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) { return K::walls(b, law, dt); }
 
 unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& out) {
   return K::pair_geometry(b, first, out);
 }
 
-void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, TouchingPairs& pairs, int offset) {
-  K::pair_law(arrays, law, pairs, offset);
+void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset) {
+  K::pair_law(arrays, law, dt, pairs, offset);
 }
 
 }  // namespace clumpdem::detail::avx512

@@ -12,8 +12,10 @@
 // ("Flat"), on which the componentwise updates run directly; what mixes components runs on
 // transposed copies ("Soa": x, y, z of the W bodies).
 
+#include "contact/law.hpp"
+
 template <class S>
-struct Kernels {
+struct Kernels : Lanes<S> {
   using V = typename S::V;
   using M = typename S::M;
   using I = typename S::I;
@@ -26,18 +28,16 @@ struct Kernels {
   static Flat fmul(const Flat& a, const Flat& b) { return Flat{{S::mul(a.r[0], b.r[0]), S::mul(a.r[1], b.r[1]), S::mul(a.r[2], b.r[2])}}; }
   static Flat fmul(const Flat& a, V s) { return Flat{{S::mul(a.r[0], s), S::mul(a.r[1], s), S::mul(a.r[2], s)}}; }
 
-  static V dot(const Soa& a, const Soa& b) { return S::add(S::add(S::mul(a.x, b.x), S::mul(a.y, b.y)), S::mul(a.z, b.z)); }
-  static Soa cross(const Soa& a, const Soa& b) {
-    return Soa{S::sub(S::mul(a.y, b.z), S::mul(a.z, b.y)), S::sub(S::mul(a.z, b.x), S::mul(a.x, b.z)),
-               S::sub(S::mul(a.x, b.y), S::mul(a.y, b.x))};
-  }
-  static Soa add(const Soa& a, const Soa& b) { return Soa{S::add(a.x, b.x), S::add(a.y, b.y), S::add(a.z, b.z)}; }
-  static Soa sub(const Soa& a, const Soa& b) { return Soa{S::sub(a.x, b.x), S::sub(a.y, b.y), S::sub(a.z, b.z)}; }
-  static Soa scale(V s, const Soa& a) { return Soa{S::mul(s, a.x), S::mul(s, a.y), S::mul(s, a.z)}; }
-  static Soa neg(const Soa& a) { return Soa{S::neg(a.x), S::neg(a.y), S::neg(a.z)}; }
-  static Soa select(M m, const Soa& yes, const Soa& no) {
-    return Soa{S::blend(m, yes.x, no.x), S::blend(m, yes.y, no.y), S::blend(m, yes.z, no.z)};
-  }
+  // Vectors across the lanes (contact/lanes.hpp).
+  using L = Lanes<S>;
+  using L::add;
+  using L::cross;
+  using L::dot;
+  using L::neg;
+  using L::scale;
+  using L::select;
+  using L::sub;
+
   // The low bits of W bytes as a mask, and a mask as W bytes of 0 or 1 (4 at a time: the
   // products below carry nothing between bytes).
   static unsigned byte_bits(std::uint64_t bytes) {
@@ -78,46 +78,25 @@ struct Kernels {
     return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
   }
 
-  // contact_law() on the W lanes: overlap, unit normal n (from i to j), relative velocity v,
-  // R*, m*; x (the history, as stored) is updated; returns the force on j. `touch`: the lanes
-  // that count (the sliding branch is taken only when one of them slides).
-  static Soa contact(const PairLaw& law, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
-                     const Soa& none, Soa& x) {
-    const V zero = S::zero();
-    // Normal force: Hertz spring and dashpot.
-    const V vn = dot(v, n);
-    const V root_rd = S::sqrt(S::mul(r_star, overlap));
-    const V s_n = S::mul(S::set1(2.0 * law.e_star), root_rd);
-    const V root_ms_n = S::sqrt(S::mul(m_star, s_n));
-    V fn = S::sub(S::mul(S::mul(S::set1(2.0 / 3.0), s_n), overlap),
-                  S::mul(S::mul(S::set1(2.0 * law.zeta_n), root_ms_n), vn));
-    if (law.clamp_normal_force) fn = S::blend(S::lt(fn, zero), zero, fn);
-    // Tangential history, rotated into the tangent plane with its magnitude kept.
-    const V xi_sq = dot(x, x);
-    const Soa xp = sub(x, scale(dot(x, n), n));
-    const V proj_sq = dot(xp, xp);
-    const Soa xr = select(S::gt(proj_sq, zero), scale(S::sqrt(S::div(xi_sq, proj_sq)), xp), xp);
-    x = select(S::gt(xi_sq, zero), xr, x);
-    const Soa vt = sub(v, scale(vn, n));
-    x = add(x, scale(S::set1(law.dt), vt));
-    // Mindlin spring and dashpot, the Coulomb cap.
-    const V s_t = S::mul(S::set1(8.0 * law.g_star), root_rd);
-    const V root_ms_t = law.tangential_root_ratio > 0.0 ? S::mul(S::set1(law.tangential_root_ratio), root_ms_n)
-                                                        : S::sqrt(S::mul(m_star, s_t));
-    Soa ft = sub(scale(S::neg(s_t), x), scale(S::mul(S::set1(2.0 * law.zeta_t), root_ms_t), vt));
-    const V cap = S::mul(S::set1(law.friction), S::abs(fn));
-    const V ft_sq = dot(ft, ft);
-    const M sliding = S::gt(ft_sq, S::mul(cap, cap));
-    if (S::bits(S::mand(sliding, touch)) != 0) {
-      const V ft_norm = S::sqrt(ft_sq);
-      const Soa capped = select(S::gt(ft_norm, zero), scale(S::div(cap, ft_norm), ft), none);
-      const Soa nc = neg(capped);
-      const Soa spring =
-          select(S::gt(s_t, zero), Soa{S::div(nc.x, s_t), S::div(nc.y, s_t), S::div(nc.z, s_t)}, none);
-      ft = select(sliding, capped, ft);
-      x = select(sliding, spring, x);
-    }
-    return add(scale(fn, n), ft);
+  // The default contact law (contact/law.hpp, evaluate<false>: the same source as the scalar
+  // path's) on the W lanes: overlap, unit normal n (from i to j), relative velocity v, R*, m*;
+  // x (the history, as stored) is updated; returns the force on j. `touch`: the lanes that
+  // count (the sliding branch is taken only when one of them slides).
+  static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
+                     Soa& x) {
+    ContactLanes<S> c;
+    c.overlap = overlap;
+    c.n = n;
+    c.v = v;
+    c.r_star = r_star;
+    c.m_star = m_star;
+    c.zeta_n = S::set1(law.zeta_n);
+    c.zeta_t = S::set1(law.zeta_t);
+    HistoryLanes<S> h;
+    h.xi = x;
+    const ResultLanes<S> r = ContactLaw<S>::template evaluate<false>(law, dt, c, touch, h);
+    x = h.xi;
+    return r.force;
   }
 
   // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
@@ -217,7 +196,7 @@ struct Kernels {
   // Pass 2: contact point, effective mass and radius, relative surface velocity (j's minus
   // i's; a plain sphere's centre is its body's position) and the law, for entries
   // [off, off + W) of `t`, all touching; results into t's output columns.
-  static void pair_law(const PairBlock& p, const PairLaw& law, TouchingPairs& t, int off) {
+  static void pair_law(const PairBlock& p, const PairLaw& law, double dt, TouchingPairs& t, int off) {
     const V zero = S::zero(), one = S::set1(1.0);
     const I keys = S::load_keys(t.key + off);
     const I si = S::hi32(keys), sj = S::lo32(keys);
@@ -228,7 +207,6 @@ struct Kernels {
     const Soa d = sub(xj, xi);
     const V dist = S::sqrt(dot(d, d));
     const V overlap = S::sub(S::add(ri, rj), dist);
-    const Soa none{zero, zero, zero};
     const Soa n = select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)},
                          Soa{zero, zero, one});
     const Soa point = add(xi, scale(S::sub(ri, S::mul(S::set1(0.5), overlap)), n));
@@ -242,7 +220,7 @@ struct Kernels {
     const Soa v = sub(vb, va);
     Soa x = gather3(p.xi, pair);
     const M all = S::gt(one, zero);
-    const Soa force = contact(law, overlap, n, v, r_star, m_star, all, none, x);
+    const Soa force = contact(law, dt, overlap, n, v, r_star, m_star, all, x);
     auto put = [&](double (&col)[3][TouchingPairs::kCapacity], const Soa& a) {
       S::store(col[0] + off, a.x);
       S::store(col[1] + off, a.y);
@@ -258,7 +236,7 @@ struct Kernels {
   // The sphere-wall slot update of the W pairs at `p` (world.cpp's wall_contact() and slot
   // update: n the wall normal, R* the sphere radius, m* the body mass); returns the touching
   // mask.
-  static unsigned walls(const WallBlock& p, const PairLaw& law) {
+  static unsigned walls(const WallBlock& p, const PairLaw& law, double dt) {
     const V zero = S::zero(), one = S::set1(1.0);
     const I keys = S::load_keys(p.key);
     const I si = S::hi32(keys), wi8 = S::times8(S::lo32(keys));
@@ -281,7 +259,7 @@ struct Kernels {
     const Soa arm = sub(point, xs);
     const Soa v = add(gather3(p.contact_velocity, body), cross(gather3(p.contact_angular_velocity, body), arm));
     Soa x = S::transpose(S::load3(p.xi));
-    const Soa force = contact(law, overlap, n, v, rs, m_star, touch, none, x);
+    const Soa force = contact(law, dt, overlap, n, v, rs, m_star, touch, x);
     S::store3(p.xi, S::untranspose(select(touch, x, none)));
     S::store3(p.force, S::untranspose(force));
     S::store3(p.point, S::untranspose(point));

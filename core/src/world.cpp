@@ -14,6 +14,7 @@
 #include "clumpdem/contact_law.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
+#include "contact/scalar.hpp"
 #include "sphere_kernels.hpp"
 
 namespace clumpdem {
@@ -84,6 +85,13 @@ inline bool any_nonzero(const Vec3& a, const Vec3& b) { return (or_bits(a, b) & 
 // Whether any bit of a or b is set: false only when every component is +0.
 inline bool any_bits(const Vec3& a, const Vec3& b) { return or_bits(a, b) != 0; }
 
+// The squared radius of the circle in which two spheres (radii r_i, r_j) overlapping by d
+// intersect: with the distance c = r_i + r_j - d, ((c^2 - (r_i - r_j)^2) ((r_i + r_j)^2 - c^2)) / (4 c^2).
+double sphere_cap_radius_sq(double r_i, double r_j, double d) {
+  const double c = r_i + r_j - d, diff = r_i - r_j, sum = r_i + r_j;
+  return c > 0.0 ? (c * c - diff * diff) * (sum * sum - c * c) / (4.0 * c * c) : r_i * r_i;
+}
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -145,6 +153,7 @@ int World::material_index(const Material& m) {
 void World::set_interaction(const Material& a, const Material& b, const Interaction& interaction) {
   if (a.is_rigid() && b.is_rigid())
     fail("materials '", a.name, "' and '", b.name, "' are both rigid: no contact between them can occur");
+  interaction.validate();
   int ia = material_index(a), ib = material_index(b);
   if (ia > ib) std::swap(ia, ib);
   interactions_[{ia, ib}] = interaction;
@@ -313,16 +322,24 @@ void World::set_broadphase(std::unique_ptr<BroadPhase> broadphase) {
 // Every material pair that can meet (body-body, body-wall) must have an interaction.
 void World::check_scene() {
   const int nm = static_cast<int>(materials_.size());
-  pair_table_.assign(static_cast<std::size_t>(nm) * nm, PairParams{0, 0, 0, 0, 0, 0, false, false});
+  pair_table_.assign(static_cast<std::size_t>(nm) * nm, PairLaw{});
+  extended_ = jkr_ = false;
+  jkr_reach_ = 0.0;
+  double max_radius = 0.0;
+  for (const double r : sphere_radius_) max_radius = std::max(max_radius, r);
   for (const auto& [key, it] : interactions_) {
-    const Material& a = materials_[key.first];
-    const Material& b = materials_[key.second];
-    const double e_star = effective_young_modulus(a, b), g_star = effective_shear_modulus(a, b);
-    const PairParams p{e_star, g_star, it.damping_ratio, it.tangential_damping_ratio, it.friction,
-                       e_star > 0.0 ? std::sqrt(4.0 * g_star / e_star) : 0.0, it.clamp_normal_force, true};
-    pair_table_[key.first * nm + key.second] = p;
-    pair_table_[key.second * nm + key.first] = p;
+    const PairLaw law = compile_law(materials_[key.first], materials_[key.second], it);
+    pair_table_[key.first * nm + key.second] = law;
+    pair_table_[key.second * nm + key.first] = law;
+    extended_ = extended_ || law.extended;
+    if (law.cohesion == CohesionModel::jkr) {
+      // |d_c| grows with R*, which is at most the largest radius (a sphere on a wall).
+      jkr_ = true;
+      jkr_reach_ = std::max(jkr_reach_, -jkr_break_overlap(it.surface_energy, law.e_star, max_radius));
+    }
   }
+  // The lists hold the history and outputs of the extended sub-models from the next rebuild.
+  if (sphere_pairs_.extended != extended_) neighbors_valid_ = false;
   std::vector<int> body_materials;
   for (int b : body_template_) body_materials.push_back(template_material_[b]);
   std::sort(body_materials.begin(), body_materials.end());
@@ -350,32 +367,53 @@ void World::check_scene() {
 // Time step
 // ---------------------------------------------------------------------------------------------
 
-double World::stability_bound() const {
-  double bound = kInf;
-  for (std::size_t t = 0; t < templates_.size(); ++t) {
-    const Material& m = templates_[t]->material();
-    bound = std::min(bound, 0.2 * rayleigh_time(templates_[t]->min_radius(), m.density, m.shear_modulus(),
-                                                m.poisson_ratio));
-  }
-  return bound;
-}
+// The bound and what sets it: 0.2 x the Rayleigh time of each template's smallest sphere, and
+// for a law with a given spring stiffness (hooke's k_n, epsd's k_r) 0.2 x the half period
+// pi sqrt(m / k) of that spring on the lightest body it can act on (m* at most half a body's
+// mass for a pair, its moment of inertia for the rolling spring).
+double World::stability_bound() const { return stability_bound_and_reason(false).first; }
 
-std::string World::stability_bound_reason() const {
+std::string World::stability_bound_reason() const { return stability_bound_and_reason(true).second; }
+
+std::pair<double, std::string> World::stability_bound_and_reason(bool explain) const {
   double bound = kInf;
   std::string reason = "no bodies";
+  auto consider = [&](double time, auto&& describe) {
+    if (!(0.2 * time < bound)) return;
+    bound = 0.2 * time;
+    if (!explain) return;
+    std::ostringstream os;
+    os.precision(4);
+    describe(os);
+    reason = os.str();
+  };
   for (std::size_t t = 0; t < templates_.size(); ++t) {
-    const Material& m = templates_[t]->material();
-    const double tr = rayleigh_time(templates_[t]->min_radius(), m.density, m.shear_modulus(), m.poisson_ratio);
-    if (0.2 * tr < bound) {
-      bound = 0.2 * tr;
-      std::ostringstream os;
-      os.precision(4);
-      os << "0.2 x the Rayleigh time " << tr << " s of the smallest sphere (radius " << templates_[t]->min_radius()
+    const Template& tm = *templates_[t];
+    const Material& m = tm.material();
+    const double tr = rayleigh_time(tm.min_radius(), m.density, m.shear_modulus(), m.poisson_ratio);
+    consider(tr, [&](std::ostream& os) {
+      os << "0.2 x the Rayleigh time " << tr << " s of the smallest sphere (radius " << tm.min_radius()
          << " m, material '" << m.name << "')";
-      reason = os.str();
+    });
+    for (const auto& [key, it] : interactions_) {
+      if (key.first != template_material_[t] && key.second != template_material_[t]) continue;
+      if (it.normal_model == NormalModel::hooke && it.normal_stiffness > 0.0) {
+        const double tc = M_PI * std::sqrt(0.5 * tm.mass() / it.normal_stiffness);
+        consider(tc, [&](std::ostream& os) {
+          os << "0.2 x the contact time " << tc << " s of the hooke spring k_n = " << it.normal_stiffness
+             << " N/m on half the mass of a body of material '" << m.name << "'";
+        });
+      }
+      if (it.rolling_model == RollingModel::epsd && it.rolling_stiffness > 0.0) {
+        const double tr_spring = M_PI * std::sqrt(tm.principal_inertia().minCoeff() / it.rolling_stiffness);
+        consider(tr_spring, [&](std::ostream& os) {
+          os << "0.2 x the half period " << tr_spring << " s of the epsd rolling spring k_r = " << it.rolling_stiffness
+             << " N m/rad on a body of material '" << m.name << "'";
+        });
+      }
     }
   }
-  return reason;
+  return {bound, reason};
 }
 
 double World::dt() const { return dt_ > 0.0 ? dt_ : 0.5 * stability_bound(); }
@@ -387,7 +425,8 @@ void World::set_dt(double dt) {
 
 double World::effective_skin() const {
   if (skin > 0.0) return skin;
-  return std::isfinite(min_sphere_radius_) ? 0.2 * min_sphere_radius_ : 0.0;
+  const double base = std::isfinite(min_sphere_radius_) ? 0.2 * min_sphere_radius_ : 0.0;
+  return std::max(base, 2.0 * jkr_reach_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -410,7 +449,12 @@ void World::prepare(bool stepping) {
   if (n_bodies() == 0) fail("the world has no bodies");
   if (!scene_checked_) check_scene();
   if (!(skin >= 0.0) || !std::isfinite(skin)) fail("skin must be >= 0 and finite (got ", skin, " m)");
+  if (skin > 0.0 && skin <= jkr_reach_)
+    fail("skin ", skin, " m must exceed ", jkr_reach_,
+         " m, the distance at which a JKR contact in tension breaks (or leave skin = 0 for the default)");
   if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
+  if (body_pair_damping && jkr_)
+    fail("body_pair_damping does not combine with cohesion model 'jkr' (its damping share needs d > 0)");
   if (threads > 1 && !has_openmp())
     fail("threads = ", threads, " needs OpenMP, and this build of clumpdem has none; use threads = 1");
   // The time step: refused beyond the stability bound unless the check is off.
@@ -726,44 +770,67 @@ void World::finish_step(double h) {
 void World::PairList::keep_touching() {
   std::size_t m = 0;
   for (std::uint8_t t : touching) m += t != 0;
+  const bool held = !rolling.empty();  // sized as the list when held
   std::vector<std::uint64_t> kept_key(m);
-  std::vector<Vec3> kept_xi(m);
+  std::vector<Vec3> kept_xi(m), kept_rolling(held ? m : 0);
+  std::vector<double> kept_twisting(held ? m : 0);
   for (std::size_t k = 0, e = 0; k < key.size(); ++k)
     if (touching[k]) {
       kept_key[e] = key[k];
       kept_xi[e] = xi[k];
+      if (held) {
+        kept_rolling[e] = rolling[k];
+        kept_twisting[e] = twisting[k];
+      }
       ++e;
     }
   key.swap(kept_key);
   xi.swap(kept_xi);
+  rolling.swap(kept_rolling);
+  twisting.swap(kept_twisting);
   std::vector<std::uint8_t>(m, 1).swap(touching);
 }
 
 void World::PairList::replace_keys(std::vector<std::uint64_t>& keys) {
   const std::size_t n = keys.size();
-  std::vector<Vec3> new_xi(n);  // every slot written below
+  // The old list holds the extended history when its arrays do (keep_touching() kept them).
+  const bool carry = !rolling.empty();
+  std::vector<Vec3> new_xi(n), new_rolling(extended ? n : 0);  // every slot written below
+  std::vector<double> new_twisting(extended ? n : 0);
   std::vector<std::uint8_t> new_touching(n);
   // Carry the history (and whether the pair touched, so that a pair that has come apart
   // still gets its history reset) of pairs present in both the old and the new list.
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     while (o < key.size() && key[o] < keys[k]) ++o;
-    if (o < key.size() && key[o] == keys[k]) {
+    const bool found = o < key.size() && key[o] == keys[k];
+    if (found) {
       new_xi[k] = xi[o];
       new_touching[k] = touching[o];
     } else {
       new_xi[k].setZero();
       new_touching[k] = 0;
     }
+    if (extended) {
+      new_rolling[k] = found && carry ? rolling[o] : Vec3::Zero();
+      new_twisting[k] = found && carry ? twisting[o] : 0.0;
+    }
   }
   key.swap(keys);
   xi.swap(new_xi);
+  rolling.swap(new_rolling);
+  twisting.swap(new_twisting);
   touching.swap(new_touching);
   // The old keys and history are returned before the forces are taken.
   std::vector<std::uint64_t>().swap(keys);
   std::vector<Vec3>().swap(new_xi);
+  std::vector<Vec3>().swap(new_rolling);
+  std::vector<double>().swap(new_twisting);
   std::vector<std::uint8_t>().swap(new_touching);
   force.assign(n, Vec3::Zero());
+  couple.assign(extended ? n : 0, Vec3::Zero());
+  twisting_couple.assign(extended ? n : 0, Vec3::Zero());
+  cohesion.assign(extended ? n : 0, 0.0);
 }
 
 // Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
@@ -781,7 +848,13 @@ void World::rebuild_neighbors() {
     build_neighbor_lists();
   } catch (...) {
     // Lists left consistent (zero forces) and rebuilt before they are next used.
-    for (PairList* l : {&sphere_pairs_, &wall_pairs_}) l->force.assign(l->size(), Vec3::Zero());
+    for (PairList* l : {&sphere_pairs_, &wall_pairs_}) {
+      l->force.assign(l->size(), Vec3::Zero());
+      const std::size_t n = l->rolling.empty() ? 0 : l->size();
+      l->couple.assign(n, Vec3::Zero());
+      l->twisting_couple.assign(n, Vec3::Zero());
+      l->cohesion.assign(n, 0.0);
+    }
     neighbors_valid_ = false;
     throw;
   }
@@ -796,7 +869,11 @@ void World::build_neighbor_lists() {
   const std::size_t n_sphere_pairs = sphere_pairs_.size(), n_wall_pairs = wall_pairs_.size();
   for (PairList* l : {&sphere_pairs_, &wall_pairs_}) {
     std::vector<Vec3>().swap(l->force);
+    std::vector<Vec3>().swap(l->couple);
+    std::vector<Vec3>().swap(l->twisting_couple);
+    std::vector<double>().swap(l->cohesion);
     l->keep_touching();
+    l->extended = extended_;  // the new lists hold the extended history from here on
   }
   // Body boxes, enlarged by half the skin on every side.
   std::vector<Aabb> boxes(n_bodies());
@@ -953,15 +1030,15 @@ void World::build_pair_blocks() {
   };
   block_laws(sphere_pairs_, pair_block_law_, [&](long q) {
     const int i = key_first(sphere_pairs_.key[q]), j = key_second(sphere_pairs_.key[q]);
-    return body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]]
-               ? sphere_material_[i] * nm + sphere_material_[j]
-               : -1;
+    const int law = sphere_material_[i] * nm + sphere_material_[j];
+    return body_plain_sphere_[sphere_body_[i]] && body_plain_sphere_[sphere_body_[j]] && pair_table_[law].kernel ? law
+                                                                                                                 : -1;
   });
   // The same for sphere-wall pairs; the walls packed for the kernel.
   block_laws(wall_pairs_, wall_block_law_, [&](long q) {
     const int i = key_first(wall_pairs_.key[q]);
-    return body_plain_sphere_[sphere_body_[i]] ? sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material
-                                               : -1;
+    const int law = sphere_material_[i] * nm + walls_[key_second(wall_pairs_.key[q])].material;
+    return body_plain_sphere_[sphere_body_[i]] && pair_table_[law].kernel ? law : -1;
   });
   wall_data_.assign(8 * walls_.size(), 0.0);
   for (std::size_t w = 0; w < walls_.size(); ++w)
@@ -1059,8 +1136,11 @@ bool World::buried(int body, int local, const Vec3& s) const {
   return false;
 }
 
-const World::PairParams& World::pair_params(int mat_a, int mat_b) const {
-  return pair_table_[mat_a * materials_.size() + mat_b];
+const PairLaw& World::pair_law(int mat_a, int mat_b) const { return pair_table_[mat_a * materials_.size() + mat_b]; }
+
+double World::body_max_inv_inertia(int body) const {
+  if (body_isotropic_[body]) return body_inv_inertia_[body];
+  return 1.0 / templates_[body_template_[body]]->principal_inertia().minCoeff();
 }
 
 // Hertz-Mindlin forces of every candidate pair, and their sums per body. Each range of bodies
@@ -1077,17 +1157,26 @@ void World::evaluate_contacts() {
   };
   auto body_mass = [&](int body) { return 1.0 / body_inv_mass_[body]; };
 
+  // Whether a JKR contact in tension (overlap <= 0) that touched at the last evaluation holds.
+  auto held_in_tension = [&](int mat_i, int mat_j, double overlap, double r_star) {
+    return law_touches(pair_law(mat_i, mat_j), overlap, r_star, true);
+  };
   // Geometry of a sphere-sphere slot: overlap and unit normal from i to j; false when not
-  // touching or buried (the surface of i or of j there is inside its own clump).
-  auto sphere_contact = [&](std::uint64_t key, Vec3& n, double& overlap) {
+  // touching or buried (the surface of i or of j there is inside its own clump). `before`:
+  // whether it touched at the last evaluation (a JKR contact is then held in tension).
+  auto sphere_contact = [&](std::uint64_t key, Vec3& n, double& overlap, bool before) {
     const int i = key_first(key), j = key_second(key);
     const Vec3 d = sphere_position_[j] - sphere_position_[i];
     const double reach = sphere_radius_[i] + sphere_radius_[j];
     const double dist_sq = d.squaredNorm();
-    if (dist_sq > reach * reach * (1.0 + 1e-9)) return false;  // clearly apart; exact test below
+    const bool tension = jkr_ && before;
+    // Clearly apart; exact test below.
+    if (dist_sq > reach * reach * (1.0 + 1e-9) && !tension) return false;
     const double dist = std::sqrt(dist_sq);
     overlap = reach - dist;
-    if (!(overlap > 0.0)) return false;
+    if (!(overlap > 0.0) && !(tension && held_in_tension(sphere_material_[i], sphere_material_[j], overlap,
+                                                         sphere_radius_[i] * sphere_radius_[j] / reach)))
+      return false;
     n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
     if (!filter_buried_contacts) return true;
     const int a = sphere_body_[i], b = sphere_body_[j];
@@ -1097,11 +1186,13 @@ void World::evaluate_contacts() {
               buried(b, j - body_first_sphere_[b], sphere_position_[j] - sphere_radius_[j] * n)));
   };
   // Geometry of a sphere-wall slot: the overlap; false when not touching or buried.
-  auto wall_contact = [&](std::uint64_t key, double& overlap) {
+  auto wall_contact = [&](std::uint64_t key, double& overlap, bool before) {
     const int s = key_first(key);
     const Wall& wall = walls_[key_second(key)];
     overlap = sphere_radius_[s] - (sphere_position_[s] - wall.point).dot(wall.normal);
-    if (!(overlap > 0.0)) return false;
+    if (!(overlap > 0.0) &&
+        !(jkr_ && before && held_in_tension(sphere_material_[s], wall.material, overlap, sphere_radius_[s])))
+      return false;
     const int body = sphere_body_[s];
     return !(filter_buried_contacts && !body_plain_sphere_[body] &&
              buried(body, s - body_first_sphere_[body], sphere_position_[s] - sphere_radius_[s] * wall.normal));
@@ -1124,9 +1215,11 @@ void World::evaluate_contacts() {
     Vec3 n;
     double overlap;
     for (std::uint64_t key : sphere_pairs_.key)
-      if (sphere_contact(key, n, overlap)) group_stiffness_[group_of_pair(key)] += std::sqrt(sphere_r_star(key) * overlap);
+      if (sphere_contact(key, n, overlap, false))
+        group_stiffness_[group_of_pair(key)] += std::sqrt(sphere_r_star(key) * overlap);
     for (std::uint64_t key : wall_pairs_.key)
-      if (wall_contact(key, overlap)) group_stiffness_[group_of_wall(key)] += std::sqrt(sphere_radius_[key_first(key)] * overlap);
+      if (wall_contact(key, overlap, false))
+        group_stiffness_[group_of_wall(key)] += std::sqrt(sphere_radius_[key_first(key)] * overlap);
   }
   auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
     return body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / group_stiffness_.find(group)->second) : 1.0;
@@ -1137,16 +1230,75 @@ void World::evaluate_contacts() {
 
   // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
   PairList& sp = sphere_pairs_;
+  // The slot of a pair that does not touch: touching flag and history reset.
+  auto apart = [](PairList& list, long k) {
+    if (!list.touching[k]) return;
+    list.touching[k] = 0;
+    list.xi[k].setZero();
+    if (list.extended) {
+      list.rolling[k].setZero();
+      list.twisting[k] = 0.0;
+    }
+  };
+  // The law (contact/law.hpp) on one contact by the scalar path: body a the i side (null
+  // for a wall), body b the j side, sphere radii r_i (0 for a wall) and r_j; the slot's
+  // history updated, its force (and in extended lists its couples and cohesive force) set.
+  auto scalar_law = [&](PairList& list, long k, const PairLaw& law, int a, int b, double r_i, double r_j,
+                        double overlap, const Vec3& n, const Vec3& p, double r_star, double m_star, double share) {
+    using namespace detail::scalar;
+    auto lanes = [](const Vec3& v) { return Soa{v[0], v[1], v[2]}; };
+    const Vec3 v = a >= 0 ? Vec3(surface_velocity(b, p) - surface_velocity(a, p)) : surface_velocity(b, p);
+    Contact c{};
+    c.overlap = overlap;
+    c.n = lanes(n);
+    c.v = lanes(v);
+    c.r_star = r_star;
+    c.m_star = m_star;
+    c.zeta_n = law.zeta_n * share;
+    c.zeta_t = law.zeta_t * share;
+    History hist{lanes(list.xi[k]), {}, 0.0};
+    if (law.extended) {
+      const Vec3 w_i = a >= 0 ? contact_angular_velocity_[a] : Vec3::Zero();
+      c.w = lanes(contact_angular_velocity_[b] - w_i);
+      c.inv_inertia_sum = body_max_inv_inertia(b) + (a >= 0 ? body_max_inv_inertia(a) : 0.0);
+      // I_r = 1 / sum 1/(I + m r^2) over the bodies (a wall adds nothing).
+      auto rolling_compliance = [&](int body, double r) {
+        return 1.0 / (1.0 / body_max_inv_inertia(body) + r * r / body_inv_mass_[body]);
+      };
+      c.rolling_inertia = 1.0 / (rolling_compliance(b, r_j) + (a >= 0 ? rolling_compliance(a, r_i) : 0.0));
+      if (law.cohesion == CohesionModel::sjkr)
+        c.area = M_PI * (a >= 0 ? sphere_cap_radius_sq(r_i, r_j, overlap) : overlap * (2.0 * r_j - overlap));
+      hist.rolling = lanes(list.rolling[k]);
+      hist.twisting = list.twisting[k];
+    }
+    const Result r = Law::evaluate<true>(law, h, c, true, hist);
+    list.xi[k] = Vec3(hist.xi.x, hist.xi.y, hist.xi.z);
+    list.force[k] = Vec3(r.force.x, r.force.y, r.force.z);
+    list.touching[k] = 1;
+    if (list.extended) {
+      const Vec3 twisting(r.twisting_torque.x, r.twisting_torque.y, r.twisting_torque.z);
+      list.couple[k] = Vec3(r.rolling_torque.x, r.rolling_torque.y, r.rolling_torque.z) + twisting;
+      list.twisting_couple[k] = twisting;
+      list.cohesion[k] = r.cohesion_force;
+      list.rolling[k] = Vec3(hist.rolling.x, hist.rolling.y, hist.rolling.z);
+      list.twisting[k] = hist.twisting;
+    }
+  };
+  // Whether list slot k carries a couple (its law has rolling or twisting resistance).
+  auto has_couple = [&](const PairList& list, long k, bool wall) {
+    if (!list.extended) return false;
+    const int s = key_first(list.key[k]);
+    const int other = wall ? walls_[key_second(list.key[k])].material : sphere_material_[key_second(list.key[k])];
+    return pair_law(sphere_material_[s], other).extended;
+  };
+
   // The slot of pair k by the scalar path, and its contact point; false when it does not touch.
   auto evaluate_pair = [&](long k, Vec3& p) {
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];
-    if (!sphere_contact(key, n, overlap)) {
-      if (sp.touching[k]) {
-        sp.touching[k] = 0;
-        sp.xi[k].setZero();
-      }
+    if (!sphere_contact(key, n, overlap, sp.touching[k] != 0)) {
+      apart(sp, k);
       return false;
     }
     const int i = key_first(key), j = key_second(key);
@@ -1154,13 +1306,9 @@ void World::evaluate_contacts() {
     p = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     const double m_star = 1.0 / (body_inv_mass_[a] + body_inv_mass_[b]);  // ma mb / (ma + mb)
     const double r_star = sphere_r_star(key);
-    const PairParams& pp = pair_params(sphere_material_[i], sphere_material_[j]);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
-    const ContactInput ci{pp.e_star, pp.g_star, r_star, m_star, pp.zeta_n * share, pp.zeta_t * share, pp.friction,
-                          pp.clamp, overlap, n, surface_velocity(b, p) - surface_velocity(a, p), h,
-                          pp.tangential_root_ratio};
-    sp.force[k] = evaluate_contact(ci, sp.xi[k]).force;
-    sp.touching[k] = 1;
+    scalar_law(sp, k, pair_law(sphere_material_[i], sphere_material_[j]), a, b, sphere_radius_[i], sphere_radius_[j],
+               overlap, n, p, r_star, m_star, share);
     return true;
   };
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
@@ -1216,16 +1364,20 @@ void World::evaluate_contacts() {
       const int b = sphere_body_[key_second(sp.key[k])];
       force_[b] += sp.force[k];
       torque_[b] += (cross_point_[e] - position_[b]).cross(sp.force[k]);
+      if (has_couple(sp, k, false)) torque_[b] += sp.couple[k];
     }
     // The first body's terms of pair k (contact point p); the second's too unless it is a
     // cross pair.
     auto add_pair = [&](long k, int a, int b, const Vec3& p) {
       const Vec3& f = sp.force[k];
+      const bool couple = has_couple(sp, k, false);
       force_[a] += -f;
       torque_[a] += (p - position_[a]).cross(Vec3(-f));
+      if (couple) torque_[a] -= sp.couple[k];
       if (b < b_end) {
         force_[b] += f;
         torque_[b] += (p - position_[b]).cross(f);
+        if (couple) torque_[b] += sp.couple[k];
       }
     };
     // This range's cross pairs come in ascending order: `cross` follows them.
@@ -1254,10 +1406,8 @@ void World::evaluate_contacts() {
         t.key[e] = t.key[n - 1];
         t.pair[e] = t.pair[n - 1];
       }
-      const PairParams& pp = pair_table_[t_law];
-      const detail::PairLaw law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
-                                h, pp.clamp};
-      for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, t, off);
+      const PairLaw& law = pair_table_[t_law];
+      for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, h, t, off);
       for (int e = 0; e < n; ++e) {
         const long k = t.pair[e];
         const int a = sphere_body_[key_first(sp.key[k])], b = sphere_body_[key_second(sp.key[k])];
@@ -1308,27 +1458,21 @@ void World::evaluate_contacts() {
     auto scalar_wall = [&](long q) {
       double overlap;
       const std::uint64_t key = wp.key[q];
-      if (!wall_contact(key, overlap)) {
-        if (wp.touching[q]) {
-          wp.touching[q] = 0;
-          wp.xi[q].setZero();
-        }
+      if (!wall_contact(key, overlap, wp.touching[q] != 0)) {
+        apart(wp, q);
         return;
       }
       const int s = key_first(key);
       const Wall& wall = walls_[key_second(key)];
       const int body = sphere_body_[s];
       const Vec3 p = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
-      const PairParams& pp = pair_params(sphere_material_[s], wall.material);
       const double share = damping_share(group_of_wall(key), sphere_radius_[s], overlap);
-      const ContactInput ci{pp.e_star, pp.g_star, sphere_radius_[s], body_mass(body), pp.zeta_n * share,
-                            pp.zeta_t * share, pp.friction, pp.clamp, overlap, wall.normal, surface_velocity(body, p), h,
-                            pp.tangential_root_ratio};
-      const Vec3 f = evaluate_contact(ci, wp.xi[q]).force;
-      wp.force[q] = f;
-      wp.touching[q] = 1;
+      scalar_law(wp, q, pair_law(sphere_material_[s], wall.material), -1, body, 0.0, sphere_radius_[s], overlap,
+                 wall.normal, p, sphere_radius_[s], body_mass(body), share);
+      const Vec3& f = wp.force[q];
       force_[body] += f;
       torque_[body] += (p - position_[body]).cross(f);
+      if (has_couple(wp, q, true)) torque_[body] += wp.couple[q];
     };
     const long w0 = range_wall_[r], w1 = range_wall_[r + 1];
     long q = w0;
@@ -1340,7 +1484,6 @@ void World::evaluate_contacts() {
         continue;
       }
       double torque[3 * kb], point[3 * kb];
-      const PairParams& pp = pair_table_[law];
       const detail::WallBlock block{&wp.key[q],
                                     sphere_position_[0].data(),
                                     sphere_radius_.data(),
@@ -1354,9 +1497,7 @@ void World::evaluate_contacts() {
                                     point,
                                     &wp.touching[q],
                                     torque};
-      const detail::PairLaw wall_law{pp.e_star, pp.g_star, pp.zeta_n, pp.zeta_t, pp.friction, pp.tangential_root_ratio,
-                                     h, pp.clamp};
-      const unsigned touching = detail::sphere_walls8(block, wall_law);
+      const unsigned touching = detail::sphere_walls8(block, pair_table_[law], h);
       for (int e = 0; e < kb; ++e) {
         if (!(touching & (1u << e))) continue;
         const int body = sphere_body_[key_first(wp.key[q + e])];
@@ -1409,6 +1550,12 @@ std::vector<ContactRecord> World::contacts() const {
     const Vec3 point = sphere_position_[i] + (sphere_radius_[i] - 0.5 * overlap) * n;
     out.push_back(ContactRecord{a, b, i - body_first_sphere_[a], j - body_first_sphere_[b], -1, point, -n, overlap,
                                 -sphere_pairs_.force[k]});
+    if (sphere_pairs_.extended) {  // the couples on a are the opposite of those on b
+      const Vec3& twisting = sphere_pairs_.twisting_couple[k];
+      out.back().rolling_torque = twisting - sphere_pairs_.couple[k];
+      out.back().twisting_torque = -twisting;
+      out.back().cohesion_force = sphere_pairs_.cohesion[k];
+    }
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     if (!wall_pairs_.touching[k]) continue;
@@ -1418,6 +1565,11 @@ std::vector<ContactRecord> World::contacts() const {
     const Vec3 point = sphere_position_[s] - (sphere_radius_[s] - 0.5 * overlap) * wall.normal;
     out.push_back(ContactRecord{a, -1, s - body_first_sphere_[a], -1, w, point, wall.normal, overlap,
                                 wall_pairs_.force[k]});
+    if (wall_pairs_.extended) {
+      out.back().rolling_torque = wall_pairs_.couple[k] - wall_pairs_.twisting_couple[k];
+      out.back().twisting_torque = wall_pairs_.twisting_couple[k];
+      out.back().cohesion_force = wall_pairs_.cohesion[k];
+    }
   }
   return out;
 }

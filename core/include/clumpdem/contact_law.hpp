@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "clumpdem/material.hpp"
+#include "clumpdem/pair_law.hpp"
 #include "clumpdem/types.hpp"
 
 namespace clumpdem {
@@ -13,6 +15,9 @@ namespace clumpdem {
 // Damping ratio zeta for a coefficient of restitution e in (0, 1]:
 // beta = ln(e) / sqrt(ln(e)^2 + pi^2), zeta = -sqrt(5/6) beta.
 double damping_ratio_from_restitution(double e);
+// The same for a linear spring (hooke), exact: zeta = -ln(e) / sqrt(ln(e)^2 + pi^2), from
+// e = exp(-zeta pi / sqrt(1 - zeta^2)).
+double linear_damping_ratio_from_restitution(double e);
 
 // Elastic Hertz normal force, N: F = 4/3 E* sqrt(R*) d^(3/2).
 inline double hertz_normal_force(double e_star, double r_star, double overlap) {
@@ -59,56 +64,53 @@ struct ContactOutput {
 // incremented by v_t dt, and, when sliding, reset so that the spring alone carries the capped
 // force. The cap |F_t| <= mu |F_n| applies to the total tangential force (spring + dashpot),
 // and when capped the force points along the uncapped trial force, which opposes the slip.
-// Inline: it is the engine's innermost loop. sqrt(R* d) is formed once; the magnitude of xi
-// is kept by one scale factor sqrt(|xi|^2 / |xi_projected|^2).
-#if defined(__GNUC__)
-__attribute__((always_inline))
-#endif
-inline ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
-  const Vec3& n = in.normal;
-  const double d = in.overlap;
+// The default law of evaluate_law() (hertz, mindlin, nothing else), bit for bit.
+ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi);
 
-  // Normal: Hertz spring plus dashpot, F_n = 4/3 E* sqrt(R*) d^1.5 - eta_n v_n
-  // = 2/3 S_n d - 2 zeta_n sqrt(m* S_n) v_n with S_n = 2 E* sqrt(R* d).
-  const double vn = in.velocity.dot(n);
-  const double root_rd = std::sqrt(in.r_star * d);
-  const double s_n = 2.0 * in.e_star * root_rd;
-  const double root_ms_n = std::sqrt(in.m_star * s_n);
-  double fn = (2.0 / 3.0) * s_n * d - 2.0 * in.zeta_n * root_ms_n * vn;
-  if (in.clamp_normal_force && fn < 0.0) fn = 0.0;
+// --- The composed law (docs/method.md "Contact sub-models") --------------------------------
 
-  // Tangential history: rotate into the current tangent plane, keeping its magnitude.
-  const double xi_sq = xi.squaredNorm();
-  if (xi_sq > 0.0) {
-    xi -= xi.dot(n) * n;
-    const double proj_sq = xi.squaredNorm();
-    if (proj_sq > 0.0) xi *= std::sqrt(xi_sq / proj_sq);
-  }
+// The law of a material pair (pair_law.hpp) from its materials and interaction; the
+// interaction is validated first (Interaction::validate()).
+PairLaw compile_law(const Material& a, const Material& b, const Interaction& interaction);
 
-  // Increment by the tangential slip of this step.
-  const Vec3 vt = in.velocity - vn * n;
-  xi += vt * in.dt;
+// One contact of the pair (i, j), n from i to j.
+struct ContactKinematics {
+  double overlap = 0.0;                   // d, m (< 0 only for a JKR contact held in tension)
+  Vec3 normal = Vec3::UnitZ();            // n, unit, from i to j
+  Vec3 velocity = Vec3::Zero();           // j's surface relative to i's at the contact point, m/s
+  Vec3 angular_velocity = Vec3::Zero();   // omega_j - omega_i, rad/s
+  double r_star = 0.0, m_star = 0.0;      // R* (m), m* (kg)
+  double contact_area = 0.0;              // area of the intersection circle, m^2 (sjkr)
+  double inv_inertia_sum = 0.0;           // 1/I_i + 1/I_j, 1/(kg m^2) (cdt's limit)
+  double rolling_inertia = 0.0;           // I_r, kg m^2 (epsd's viscous part)
+  bool touching_before = false;           // the pair touched at the last evaluation (JKR)
+  double dt = 0.0;                        // s
+};
+// Its history: tangential spring (m), epsd spring couple on j (N m), marshall twist (rad).
+struct ContactHistory {
+  Vec3 xi = Vec3::Zero();
+  Vec3 rolling = Vec3::Zero();
+  double twisting = 0.0;
+};
+struct ContactResult {
+  bool touching = false;          // false: no force, and the history is reset
+  double normal_force = 0.0;      // signed, along n (positive pushes j away), cohesion included, N
+  double cohesion_force = 0.0;    // the cohesive part of it (<= 0), N
+  Vec3 force = Vec3::Zero();      // total force on j (the opposite on i), N
+  Vec3 rolling_torque = Vec3::Zero(), twisting_torque = Vec3::Zero();  // couples on j, N m
+  bool sliding = false;           // the Coulomb cap was active
+};
+// Whether the pair is in contact: d > 0, or for jkr d > jkr_break_overlap() when it touched
+// at the last evaluation.
+bool law_touches(const PairLaw& law, double overlap, double r_star, bool touching_before);
+// The composed law for one contact, the history updated, as the World evaluates it.
+ContactResult evaluate_law(const PairLaw& law, const ContactKinematics& k, ContactHistory& history);
 
-  // Mindlin spring plus dashpot: F_t = -S_t xi - eta_t v_t, S_t = 8 G* sqrt(R* d).
-  const double s_t = 8.0 * in.g_star * root_rd;
-  // sqrt(m* S_t) = sqrt(S_t / S_n) sqrt(m* S_n): one square root less when the ratio is given.
-  const double root_ms_t =
-      in.tangential_root_ratio > 0.0 ? in.tangential_root_ratio * root_ms_n : std::sqrt(in.m_star * s_t);
-  Vec3 ft = -s_t * xi - (2.0 * in.zeta_t * root_ms_t) * vt;
-
-  // Coulomb cap on the total tangential force; when sliding, the spring alone carries the
-  // capped force so that the next step's trial force still opposes the slip.
-  bool sliding = false;
-  const double cap = in.friction * std::abs(fn);
-  const double ft_sq = ft.squaredNorm();
-  if (ft_sq > cap * cap) {
-    sliding = true;
-    const double ft_norm = std::sqrt(ft_sq);
-    ft = ft_norm > 0.0 ? Vec3(ft * (cap / ft_norm)) : Vec3::Zero();
-    xi = s_t > 0.0 ? Vec3(-ft / s_t) : Vec3::Zero();
-  }
-  return ContactOutput{fn, fn * n + ft, sliding};
-}
+// JKR closed forms (gamma the surface energy, w = 2 gamma): pull-off force 3 pi gamma R* (load
+// controlled); the overlap at which a contact in tension breaks, d_c = -3/4 (pi^2 w^2 R* /
+// E*^2)^(1/3) (displacement controlled, where dd/da = 0).
+double jkr_pulloff_force(double surface_energy, double r_star);
+double jkr_break_overlap(double surface_energy, double e_star, double r_star);
 
 // Hertz closed forms for a head-on impact at speed v (m/s), elastic (Johnson, Contact Mechanics,
 // 1985, section 11.4): duration t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), maximum overlap

@@ -35,6 +35,10 @@ struct ContactRecord {
   Vec3 normal;             // unit normal pointing into body_a (from the contact to a's sphere)
   double overlap;          // m
   Vec3 force;              // force on body_a, N (force . normal > 0 is compressive)
+  // Couples on body_a from the rolling and twisting sub-models, N m, and the cohesive part of
+  // the normal force, N (<= 0: force . normal includes it); zero with the default law.
+  Vec3 rolling_torque = Vec3::Zero(), twisting_torque = Vec3::Zero();
+  double cohesion_force = 0.0;
 };
 
 // How many contacts are active, as World::count_contacts() reports them.
@@ -52,6 +56,7 @@ class World {
 
   // --- scene -------------------------------------------------------------------------------
   // Contact parameters of a material pair (order irrelevant); replaces an earlier setting.
+  // The interaction is validated here (Interaction::validate()).
   void set_interaction(const Material& a, const Material& b, const Interaction& interaction);
   // A plane through `point` with inward `normal` (normalised here). Returns the wall index.
   int add_plane(const Vec3& point, const Vec3& normal, const Material& material);
@@ -74,12 +79,15 @@ class World {
   double dt() const;
   void set_dt(double dt);
   // The largest time step accepted when check_time_step is on: 0.2 x the smallest Rayleigh
-  // time of the member spheres in the scene (method.md section 4); +inf without bodies.
+  // time of the member spheres in the scene (method.md section 4), and 0.2 x the half period
+  // of each given spring stiffness (hooke k_n, epsd k_r) on the bodies it acts on; +inf
+  // without bodies.
   double stability_bound() const;
   std::string stability_bound_reason() const;
   bool check_time_step = true;
   // Verlet skin, m: neighbour lists are rebuilt when a sphere may have moved skin/2.
-  // Default (when <= 0): 0.2 x the smallest member radius.
+  // Default (when <= 0): 0.2 x the smallest member radius, or twice the largest distance at
+  // which a JKR contact in tension breaks if that is more (a given skin must exceed it).
   double skin = 0.0;
   // The skin in use, m: `skin` if > 0, else the default.
   double effective_skin() const;
@@ -180,21 +188,22 @@ class World {
     std::vector<Vec3> xi;            // tangential displacement, m
     std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
     std::vector<std::uint8_t> touching;
+    // Only while some law has rolling, twisting or cohesion (World::extended_), else empty:
+    // the epsd spring couple (N m) and marshall twist (rad), history like xi; and the last
+    // evaluation's couples on the b side (rolling + twisting, and the twisting part alone)
+    // and cohesive normal force, like `force`.
+    std::vector<Vec3> rolling, couple, twisting_couple;
+    std::vector<double> twisting, cohesion;
     std::size_t size() const { return key.size(); }
+    bool extended = false;  // the arrays above are held
     // Only the touching slots kept (keys, history), the others returned.
     void keep_touching();
     // New keys (sorted) become the list, `keys` is left empty; the history of keys also in the
     // old list is carried over. The forces are taken afresh (zero).
     void replace_keys(std::vector<std::uint64_t>& keys);
   };
-  struct PairParams {
-    double e_star, g_star, zeta_n, zeta_t, friction;
-    double tangential_root_ratio;  // sqrt(4 G* / E*)
-    bool clamp;
-    bool set;  // an interaction was given for this pair
-  };
-
   int material_index(const Material& m);
+  std::pair<double, std::string> stability_bound_and_reason(bool explain) const;
   void check_inside_walls(int body) const;
   void check_scene();
   // Scene checks and the forces at the current state; `stepping`: steps follow (the derived
@@ -216,7 +225,9 @@ class World {
   double kick_drift_block(int block, double h, bool second_kick, bool kernels);
   bool frame_due(double t) const;
   void write_due_frames();
-  const PairParams& pair_params(int mat_a, int mat_b) const;
+  const PairLaw& pair_law(int mat_a, int mat_b) const;
+  // 1 / (the smallest principal moment of inertia) of a body, 1/(kg m^2).
+  double body_max_inv_inertia(int body) const;
 
   Vec3 gravity_;
   double dt_ = 0.0;  // 0: default
@@ -230,7 +241,11 @@ class World {
 
   std::vector<Material> materials_;
   std::map<std::pair<int, int>, Interaction> interactions_;
-  std::vector<PairParams> pair_table_;  // n_materials^2, filled by check_scene()
+  std::vector<PairLaw> pair_table_;  // n_materials^2, compiled by check_scene()
+  // Whether some law of the table has rolling, twisting or cohesion (the lists then hold their
+  // history and outputs), or JKR; the largest distance at which a JKR contact breaks, m.
+  bool extended_ = false, jkr_ = false;
+  double jkr_reach_ = 0.0;
   std::vector<TemplatePtr> templates_;
   std::vector<int> template_material_;
   // Per template (same index): the midphase tree over its members (body frame), and for each
