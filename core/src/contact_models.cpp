@@ -151,7 +151,8 @@ void check_range(const ContactParameter& p, double value) {
   if (std::isnan(value) || std::isinf(value) || below || value > p.max) {
     std::ostringstream range;
     range << (p.min_open ? "(" : "[") << p.min << ", " << (std::isinf(p.max) ? "inf)" : std::to_string(p.max) + "]");
-    fail(p.name, " must be finite and lie in ", range.str(), " ", p.unit, " (got ", value, ")");
+    const std::string unit = std::string(p.unit) == "1" ? "" : std::string(" ") + p.unit;
+    fail(p.name, " must be finite and lie in ", range.str(), unit, " (got ", value, ")");
   }
 }
 }  // namespace

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import sys
 
-from ._core import Material, Template
+from ._core import Material, Template, contact_models
 from ._core import World as _World
 from . import io
 
-__all__ = ["Material", "Template", "World", "io"]
+__all__ = ["Material", "Template", "World", "contact_models", "io"]
 __version__ = "0.1.0"
 
 

@@ -15,8 +15,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <optional>
 
+#include "clumpdem/contact_models.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
 #include "clumpdem/template_builder.hpp"
@@ -177,10 +179,103 @@ py::dict report_dict(const Template& t) {
   return d;
 }
 
+
+// World.set_interaction(a, b, **keywords): every keyword from the registration table
+// (contact_models.hpp), so that the names, defaults and messages are the C++ ones.
+void set_interaction(World& w, const Material& a, const Material& b, const py::kwargs& kwargs) {
+  std::map<std::string, py::object> given;
+  for (const auto& item : kwargs)
+    if (!item.second.is_none()) given[py::cast<std::string>(item.first)] = py::reinterpret_borrow<py::object>(item.second);
+  auto number = [&](const std::string& name) {
+    try {
+      return py::cast<double>(given.at(name));
+    } catch (const py::cast_error&) {
+      fail(name, " must be a number (got ", py::str(given.at(name)).cast<std::string>(), ")");
+    }
+  };
+  auto take = [&](const std::string& name) {
+    const double v = number(name);
+    given.erase(name);
+    return v;
+  };
+  if (given.count("restitution") == given.count("damping_ratio"))
+    fail("set_interaction needs exactly one of restitution= or damping_ratio=");
+  const double friction = given.count("friction") ? take("friction") : 0.0;
+  const bool has_zt = given.count("tangential_damping_ratio") > 0;
+  const double zt = has_zt ? take("tangential_damping_ratio") : -1.0;
+  if (has_zt && !(zt >= 0.0)) fail("tangential damping ratio must be >= 0 (got ", zt, ")");
+  bool clamp = false;
+  if (given.count("clamp_normal_force")) {
+    clamp = py::cast<bool>(given.at("clamp_normal_force"));
+    given.erase("clamp_normal_force");
+  }
+  Interaction it = given.count("restitution") ? Interaction::from_restitution(take("restitution"), friction, zt, clamp)
+                                              : Interaction::from_damping_ratio(take("damping_ratio"), friction, zt, clamp);
+  for (const char* kind : contact_model_kinds()) {
+    const std::string key = std::string(kind) + "_model";
+    if (!given.count(key)) continue;
+    if (!py::isinstance<py::str>(given.at(key))) fail(key, " must be a string naming a ", kind, " model");
+    it.set_model(kind, py::cast<std::string>(given.at(key)));
+    given.erase(key);
+  }
+  std::vector<std::string> keywords{"clamp_normal_force"};
+  for (const char* kind : contact_model_kinds())
+    if (std::string(kind) != "damping") keywords.push_back(std::string(kind) + "_model");
+  for (const ContactParameter& p : contact_parameters()) keywords.push_back(p.name);
+  for (const auto& [name, value] : given) {
+    bool known = false;
+    for (const std::string& k : keywords) known = known || k == name;
+    if (!known) {
+      std::string list;
+      for (const std::string& k : keywords) list += (list.empty() ? "" : ", ") + k;
+      fail("set_interaction got an unknown keyword '", name, "'; the keywords are ", list);
+    }
+    it.set(name, number(name));
+  }
+  w.set_interaction(a, b, it);
+}
+
+// The registration table as Python data.
+py::list contact_models_table() {
+  std::map<std::string, const ContactParameter*> params;
+  for (const ContactParameter& p : contact_parameters()) params[p.name] = &p;
+  py::list out;
+  for (const ContactSubModel& m : contact_sub_models()) {
+    py::list ps;
+    for (const char* name : m.parameters) {
+      const ContactParameter& p = *params.at(name);
+      py::dict d;
+      d["name"] = p.name;
+      d["unit"] = p.unit;
+      d["default"] = std::isnan(p.default_value) ? py::object(py::none()) : py::object(py::float_(p.default_value));
+      d["min"] = p.min;
+      d["max"] = p.max;
+      d["min_open"] = p.min_open;
+      bool required = false;
+      for (const char* r : m.required) required = required || std::string(r) == name;
+      d["required"] = required;
+      d["description"] = p.description;
+      ps.append(d);
+    }
+    py::dict d;
+    d["kind"] = m.kind;
+    d["name"] = m.name;
+    d["description"] = m.description;
+    d["source"] = m.source;
+    d["history"] = m.history;
+    d["parameters"] = ps;
+    out.append(d);
+  }
+  return out;
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "clumpdem: discrete element method for clumps of spheres (compiled core)";
+  m.def("contact_models", &contact_models_table,
+        "The contact sub-models and their parameters (the registration table): a list of dicts with kind, name, "
+        "description, source, history (doubles per contact) and parameters (name, unit, default, min, max, "
+        "min_open, required, description).");
   m.def("broadphase_names", &broadphase_names, "Broadphase names World(broadphase=...) accepts in this build.");
   m.def("time_broadphase", &time_broadphase, py::arg("name"), py::arg("lower"), py::arg("upper"), py::arg("repeats") = 10,
         "Benchmark helper: seconds per find_pairs call of broadphase `name` on the (n, 3) box corners, and the pair count.");
@@ -374,22 +469,12 @@ PYBIND11_MODULE(_core, m) {
           },
           "wall-clock seconds per stage of step() since the world was made or reset_stage_times()")
       .def("reset_stage_times", &World::reset_stage_times)
-      .def("set_interaction",
-          [](World& w, const Material& a, const Material& b, std::optional<double> restitution,
-             std::optional<double> damping_ratio, std::optional<double> tangential_damping_ratio, double friction,
-             bool clamp_normal_force) {
-            if (restitution.has_value() == damping_ratio.has_value())
-              fail("set_interaction needs exactly one of restitution= or damping_ratio=");
-            const double zt = tangential_damping_ratio.value_or(-1.0);
-            if (tangential_damping_ratio && !(*tangential_damping_ratio >= 0.0))
-              fail("tangential damping ratio must be >= 0 (got ", *tangential_damping_ratio, ")");
-            w.set_interaction(a, b, restitution
-                ? Interaction::from_restitution(*restitution, friction, zt, clamp_normal_force)
-                : Interaction::from_damping_ratio(*damping_ratio, friction, zt, clamp_normal_force));
-          },
-          py::arg("a"), py::arg("b"), py::kw_only(), py::arg("restitution") = py::none(),
-          py::arg("damping_ratio") = py::none(), py::arg("tangential_damping_ratio") = py::none(),
-          py::arg("friction") = 0.0, py::arg("clamp_normal_force") = false)
+      .def("set_interaction", &set_interaction, py::arg("a"), py::arg("b"),
+           "Contact law of a material pair (order irrelevant): restitution= or damping_ratio=, friction=, "
+           "tangential_damping_ratio=, clamp_normal_force=, the sub-models normal_model= (hertz, hooke), "
+           "tangential_model= (mindlin, linear), rolling_model= (none, cdt, epsd), twisting_model= (none, marshall), "
+           "cohesion_model= (none, sjkr, jkr, dmt), and their parameters (clumpdem.contact_models(); "
+           "docs/method.md \"Contact sub-models\"). A keyword given as None takes its default.")
       .def("add_plane", &World::add_plane, py::kw_only(), py::arg("point"), py::arg("normal"), py::arg("material"))
       .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
       .def("add_body",
@@ -455,7 +540,9 @@ PYBIND11_MODULE(_core, m) {
         const py::ssize_t k = static_cast<py::ssize_t>(cs.size());
         py::array_t<int> body({k, py::ssize_t(2)}), sphere({k, py::ssize_t(2)}), wall(k);
         py::array_t<double> point({k, py::ssize_t(3)}), normal({k, py::ssize_t(3)}), force({k, py::ssize_t(3)}),
-            overlap(k);
+            overlap(k), rolling({k, py::ssize_t(3)}), twisting({k, py::ssize_t(3)}), cohesion(k);
+        auto rl = rolling.mutable_unchecked<2>(), tw = twisting.mutable_unchecked<2>();
+        auto co = cohesion.mutable_unchecked<1>();
         auto b = body.mutable_unchecked<2>(), s = sphere.mutable_unchecked<2>();
         auto wl = wall.mutable_unchecked<1>();
         auto p = point.mutable_unchecked<2>(), n = normal.mutable_unchecked<2>(), f = force.mutable_unchecked<2>();
@@ -464,14 +551,18 @@ PYBIND11_MODULE(_core, m) {
           const ContactRecord& c = cs[i];
           b(i, 0) = c.body_a, b(i, 1) = c.body_b, s(i, 0) = c.sphere_a, s(i, 1) = c.sphere_b, wl(i) = c.wall;
           o(i) = c.overlap;
+          co(i) = c.cohesion_force;
           for (int d = 0; d < 3; ++d) p(i, d) = c.point[d], n(i, d) = c.normal[d], f(i, d) = c.force[d];
+          for (int d = 0; d < 3; ++d) rl(i, d) = c.rolling_torque[d], tw(i, d) = c.twisting_torque[d];
         }
         py::dict out;
         out["body"] = body, out["sphere"] = sphere, out["wall"] = wall, out["point"] = point;
         out["normal"] = normal, out["overlap"] = overlap, out["force"] = force;
+        out["rolling_torque"] = rolling, out["twisting_torque"] = twisting, out["cohesion_force"] = cohesion;
         return out;
       }, "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
-         "(on body a) (K, 3), overlap (K).")
+         "(on body a) (K, 3), overlap (K), rolling_torque and twisting_torque (couples on body a, K x 3), "
+         "cohesion_force (the cohesive part of the normal force, K).")
       .def("contact_counts", [](const World& w) {
         const ContactCounts c = w.count_contacts();
         py::dict out;

@@ -1,6 +1,8 @@
 // HDF5 trajectory writer (HDF5 C API). The layout is described in docs/file-format.md.
 #include "clumpdem/hdf5_writer.hpp"
 
+#include "clumpdem/contact_models.hpp"
+
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -217,6 +219,16 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
       attr_double(ig.get(), "friction", inter.friction);
       attr_int(ig.get(), "clamp_normal_force", inter.clamp_normal_force ? 1 : 0);
       attr_double(ig.get(), "restitution", inter.restitution);
+      // The sub-models and every other parameter of the registration table (contact_models.hpp).
+      for (const char* kind : contact_model_kinds())
+        attr_string(ig.get(), std::string(kind) + "_model", chosen_sub_model(inter, kind).name);
+      for (const ContactParameter& p : contact_parameters()) {
+        const std::string name = p.name;
+        if (name == "restitution" || name == "damping_ratio" || name == "tangential_damping_ratio" ||
+            name == "friction")
+          continue;
+        attr_double(ig.get(), name, inter.*p.field);
+      }
     }
   }
 
