@@ -1515,6 +1515,31 @@ void World::evaluate_contacts() {
 // Queries
 // ---------------------------------------------------------------------------------------------
 
+std::uint64_t World::state_hash() const {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
+  auto add = [&](const void* p, std::size_t bytes) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  auto add_all = [&](const auto& v) {
+    if (!v.empty()) add(v.data(), v.size() * sizeof(v[0]));
+  };
+  add(&time_, sizeof time_);
+  add(&steps_, sizeof steps_);
+  add_all(position_);
+  add_all(orientation_);
+  add_all(velocity_);
+  add_all(angular_momentum_);
+  for (const PairList* l : {&sphere_pairs_, &wall_pairs_}) {
+    add_all(l->key);
+    add_all(l->touching);
+    add_all(l->xi);
+    add_all(l->rolling);
+    add_all(l->twisting);
+  }
+  return h;
+}
+
 double World::kinetic_energy() const {
   double e = 0.0;
   for (int b = 0; b < n_bodies(); ++b)

@@ -16,20 +16,8 @@ using namespace clumpdem_test;
 namespace {
 
 // FNV-1a over the bytes of every state double, for a compact fingerprint in the log.
-std::uint64_t state_hash(const World& w) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto add = [&](const double* p, std::size_t n) {
-    const unsigned char* b = reinterpret_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n * sizeof(double); ++i) h = (h ^ b[i]) * 1099511628211ull;
-  };
-  for (int i = 0; i < w.n_bodies(); ++i) {
-    add(w.body_position()[i].data(), 3);
-    add(w.body_orientation()[i].data(), 4);
-    add(w.body_velocity()[i].data(), 3);
-    add(w.body_angular_momentum()[i].data(), 3);
-  }
-  return h;
-}
+// World::state_hash(): the bits of the bodies' state and of the contact history.
+std::uint64_t state_hash(const World& w) { return w.state_hash(); }
 
 void expect_identical(const World& a, const World& b) {
   ASSERT_EQ(a.n_bodies(), b.n_bodies());

@@ -563,6 +563,8 @@ PYBIND11_MODULE(_core, m) {
       }, "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
          "(on body a) (K, 3), overlap (K), rolling_torque and twisting_torque (couples on body a, K x 3), "
          "cohesion_force (the cohesive part of the normal force, K).")
+      .def("state_hash", &World::state_hash,
+           "64-bit hash of the bits of the dynamic state (bodies and contact history): equal hashes, equal runs")
       .def("contact_counts", [](const World& w) {
         const ContactCounts c = w.count_contacts();
         py::dict out;

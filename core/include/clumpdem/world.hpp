@@ -150,6 +150,12 @@ class World {
   const std::vector<double>& sphere_radius() const { return sphere_radius_; }
   const std::vector<int>& sphere_body() const { return sphere_body_; }
 
+  // A 64-bit FNV-1a hash of the bits of the dynamic state: time and step count, every body's
+  // position, orientation, velocity and angular momentum, and the contact history (the
+  // neighbour lists' keys, touching flags and springs). Two runs agree bit for bit when their
+  // hashes agree (determinism tests; as Box2D's world hash).
+  std::uint64_t state_hash() const;
+
   // Translational + rotational kinetic energy, J.
   double kinetic_energy() const;
   // Gravitational potential energy -m g . x summed over bodies, J.
