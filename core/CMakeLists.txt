@@ -1,6 +1,8 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-add_library(clumpdem_core
+# Two systems in one library. The World and what it runs on: materials, the contact law,
+# templates as the World holds them, broadphases, the step and its kernels.
+set(CLUMPDEM_WORLD_SOURCES
   src/material.cpp
   src/contact_law.cpp
   src/mass_properties.cpp
@@ -11,13 +13,22 @@ add_library(clumpdem_core
   src/sphere_kernels.cpp
   src/sphere_kernels_avx2.cpp
   src/sphere_kernels_avx512.cpp
-  src/sphere_tree.cpp
-  src/voxel_grid.cpp
-  src/shapes.cpp
-  src/mesh.cpp
-  src/union_mass.cpp
-  src/sphere_placement.cpp
-  src/template_builder.cpp)
+  src/sphere_tree.cpp)
+# The template factory (src/templates/): voxel grids, shapes, meshes, sphere placement, union
+# mass, the builder. It makes Templates and needs no World; the dependency goes one way only,
+# which cmake/templates_independent.cmake checks here and as the test
+# Templates.IndependentOfWorld (tests/core/CMakeLists.txt).
+set(CLUMPDEM_TEMPLATE_SOURCES
+  src/templates/voxel_grid.cpp
+  src/templates/shapes.cpp
+  src/templates/mesh.cpp
+  src/templates/union_mass.cpp
+  src/templates/sphere_placement.cpp
+  src/templates/template_builder.cpp)
+include(cmake/templates_independent.cmake)
+clumpdem_check_templates_independent(${CMAKE_CURRENT_SOURCE_DIR}/src/templates)
+
+add_library(clumpdem_core ${CLUMPDEM_WORLD_SOURCES} ${CLUMPDEM_TEMPLATE_SOURCES})
 add_library(clumpdem::core ALIAS clumpdem_core)
 set_target_properties(clumpdem_core PROPERTIES EXPORT_NAME core OUTPUT_NAME clumpdem_core)
 target_include_directories(clumpdem_core PUBLIC

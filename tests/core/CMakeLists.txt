@@ -34,3 +34,9 @@ foreach(suite mass mesh placement)
     gtest_discover_tests(test_${suite} TEST_PREFIX "${suite}." DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+# The template factory (core/src/templates/) includes nothing of the World
+# (core/cmake/templates_independent.cmake).
+add_test(NAME Templates.IndependentOfWorld
+  COMMAND ${CMAKE_COMMAND} -DTEMPLATES_DIR=${PROJECT_SOURCE_DIR}/core/src/templates
+          -P ${PROJECT_SOURCE_DIR}/core/cmake/templates_independent.cmake)

@@ -1,7 +1,7 @@
-// Analytic shapes (core/src/shapes.cpp): exact mass properties, voxelisation convergence and
-// surface samples. References: the textbook moments of inertia; the surface area of a
-// triaxial ellipsoid by Legendre's formula with incomplete elliptic integrals (DLMF 19.33.2),
-// of spheroids by their elementary closed forms, and Knud Thomsen's approximation
+// Analytic shapes (core/src/templates/shapes.cpp): exact mass properties, voxelisation
+// convergence and surface samples. References: the textbook moments of inertia; the surface
+// area of a triaxial ellipsoid by Legendre's formula with incomplete elliptic integrals (DLMF
+// 19.33.2), of spheroids by their elementary closed forms, and Knud Thomsen's approximation
 // S ~ 4 pi ((a^p b^p + a^p c^p + b^p c^p) / 3)^(1/p), p = 1.6075, worst relative error 1.061%.
 #include <gtest/gtest.h>
 

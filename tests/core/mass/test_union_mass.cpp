@@ -1,8 +1,9 @@
-// Union-of-spheres mass properties (core/src/union_mass.cpp) against references that do not use
-// the octree: closed forms (sphere, lens of two equal spheres: V = pi (4r + d)(2r - d)^2 / 12,
-// the textbook volume of the intersection of two equal spheres) and, for spheres centred on one
-// line, the exact integral of the axisymmetric profile (1-D Gauss-Legendre on each piece where
-// one sphere gives the largest cross-section: exact, since the integrands are polynomials there).
+// Union-of-spheres mass properties (core/src/templates/union_mass.cpp) against references that
+// do not use the octree: closed forms (sphere, lens of two equal spheres:
+// V = pi (4r + d)(2r - d)^2 / 12, the textbook volume of the intersection of two equal spheres)
+// and, for spheres centred on one line, the exact integral of the axisymmetric profile (1-D
+// Gauss-Legendre on each piece where one sphere gives the largest cross-section: exact, since
+// the integrands are polynomials there).
 #include <gtest/gtest.h>
 
 #include <algorithm>

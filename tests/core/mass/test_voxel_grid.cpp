@@ -1,5 +1,5 @@
-// Voxel grids (core/src/voxel_grid.cpp): validation, voxel-exact mass properties against hand
-// values, the distance transform against brute force, boundary samples.
+// Voxel grids (core/src/templates/voxel_grid.cpp): validation, voxel-exact mass properties
+// against hand values, the distance transform against brute force, boundary samples.
 #include <gtest/gtest.h>
 
 #include <climits>

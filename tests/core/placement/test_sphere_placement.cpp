@@ -1,7 +1,7 @@
-// Sphere placement (core/src/sphere_placement.cpp, docs/templates.md): every sphere inside the
-// solid to within one voxel, coverage of the image, counts falling as the sparsity grows, the
-// spacing rule that defines the sparsity, determinism, the stopping rules and bad input. The
-// solids are analytic shapes, so "inside" is checked against the exact surface, not against
+// Sphere placement (core/src/templates/sphere_placement.cpp, docs/templates.md): every sphere inside
+// the solid to within one voxel, coverage of the image, counts falling as the sparsity grows,
+// the spacing rule that defines the sparsity, determinism, the stopping rules and bad input.
+// The solids are analytic shapes, so "inside" is checked against the exact surface, not against
 // the engine's own voxels.
 #include <gtest/gtest.h>
 

@@ -1,7 +1,8 @@
-// Templates built from solids (core/src/template_builder.cpp, docs/templates.md): the quality
-// report against independent computations (exact shape volumes and moments, an independent
-// union integration, closed-form surface deviations of a one-sphere clump), the two mass
-// sources, provenance, determinism, the YADE and LIGGGHTS exports read back, and bad input.
+// Templates built from solids (core/src/templates/template_builder.cpp, docs/templates.md): the
+// quality report against independent computations (exact shape volumes and moments, an
+// independent union integration, closed-form surface deviations of a one-sphere clump), the two
+// mass sources, provenance, determinism, the YADE and LIGGGHTS exports read back, and bad
+// input.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
