@@ -22,6 +22,10 @@ set(CLUMPDEM_TEMPLATE_SOURCES
   src/templates/voxel_grid.cpp
   src/templates/shapes.cpp
   src/templates/mesh.cpp
+  src/templates/mesh_predicates.cpp
+  src/templates/mesh_read.cpp
+  src/templates/mesh_check.cpp
+  src/templates/mesh_voxelize.cpp
   src/templates/union_mass.cpp
   src/templates/sphere_placement.cpp
   src/templates/template_builder.cpp)
