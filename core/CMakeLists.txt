@@ -27,7 +27,9 @@ set(CLUMPDEM_TEMPLATE_SOURCES
   src/templates/mesh_check.cpp
   src/templates/mesh_voxelize.cpp
   src/templates/union_mass.cpp
-  src/templates/sphere_placement.cpp
+  src/templates/placement_common.cpp
+  src/templates/placement_medial.cpp
+  src/templates/placement_surface.cpp
   src/templates/template_builder.cpp)
 include(cmake/templates_independent.cmake)
 clumpdem_check_templates_independent(${CMAKE_CURRENT_SOURCE_DIR}/src/templates)

@@ -1,4 +1,4 @@
-// Sphere placement (core/src/templates/sphere_placement.cpp, docs/templates.md): every sphere inside
+// Sphere placement (core/src/templates/placement_*.cpp, docs/templates.md): every sphere inside
 // the solid to within one voxel, coverage of the image, counts falling as the sparsity grows,
 // the spacing rule that defines the sparsity, determinism, the stopping rules and bad input.
 // The solids are analytic shapes, so "inside" is checked against the exact surface, not against
