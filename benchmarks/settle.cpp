@@ -6,6 +6,12 @@
 //
 //   build/benchmarks/clumpdem_settle spheres --nz 10 --steps 10000 [--nx 40] [--threads 1]
 //   build/benchmarks/clumpdem_settle clumps --nz 5 --steps 10000 [--nx 20] [--threads 1]
+//   ... [--rolling-model none|cdt|epsd] [--rolling-friction 0.1]
+//
+// --rolling-model cdt|epsd gives the material pair (spheres and walls alike) rolling
+// resistance with mu_r = --rolling-friction (default 0.1), as settle_spheres.py's option of the
+// same name; the head line then ends with rolling_model=... rolling_friction=.... The default
+// none leaves the law (and every printed line) as before the option existed.
 #include <sys/resource.h>
 
 #include <chrono>
@@ -31,7 +37,8 @@ long peak_rss_bytes() {
 
 int usage_error() {
   std::fprintf(stderr,
-               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m] [--vector 0|1]\n");
+               "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m] [--vector 0|1]"
+               " [--rolling-model none|cdt|epsd] [--rolling-friction mu_r]\n");
   return 2;
 }
 
@@ -45,6 +52,8 @@ int main(int argc, char** argv) {
   int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1, vector = 1;
   long steps = 10000;
   double skin = 2e-4;  // as the peers' neighbor 0.0002
+  std::string rolling_model = "none";
+  double rolling_friction = -1.0;  // < 0: not given (0.1 with a rolling model)
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const long value = std::strtol(argv[i + 1], nullptr, 10);
@@ -54,9 +63,17 @@ int main(int argc, char** argv) {
     else if (key == "--threads") threads = static_cast<int>(value);
     else if (key == "--vector") vector = static_cast<int>(value);
     else if (key == "--skin") skin = std::strtod(argv[i + 1], nullptr);
-    else return usage_error();
+    else if (key == "--rolling-model") rolling_model = argv[i + 1];
+    else if (key == "--rolling-friction") {
+      rolling_friction = std::strtod(argv[i + 1], nullptr);
+      if (!(rolling_friction >= 0.0)) return usage_error();
+    } else return usage_error();
   }
   if (nx < 1 || nz < 1 || steps < 0 || threads < 1 || !(skin > 0.0) || (argc % 2) != 0) return usage_error();
+  if (rolling_model != "none" && rolling_model != "cdt" && rolling_model != "epsd") return usage_error();
+  const bool rolling = rolling_model != "none";
+  if (!rolling && rolling_friction >= 0.0) return usage_error();  // --rolling-friction needs a model
+  if (rolling && rolling_friction < 0.0) rolling_friction = 0.1;
 
   try {
     const long rss0 = peak_rss_bytes();
@@ -64,7 +81,9 @@ int main(int argc, char** argv) {
     const Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
     const double radius = 1e-3, spacing = clumps ? 3.6e-3 : 2.2e-3, length = nx * spacing;
     World world(Vec3(0, 0, -9.81));
-    world.set_interaction(glass, glass, Interaction::from_restitution(0.5, 0.5));
+    Interaction interaction = Interaction::from_restitution(0.5, 0.5);
+    if (rolling) interaction.set_model("rolling", rolling_model).set("rolling_friction", rolling_friction);
+    world.set_interaction(glass, glass, interaction);
     world.add_plane(Vec3::Zero(), Vec3(0, 0, 1), glass);
     world.add_plane(Vec3::Zero(), Vec3(1, 0, 0), glass);
     world.add_plane(Vec3(length, 0, 0), Vec3(-1, 0, 0), glass);
@@ -110,7 +129,9 @@ int main(int argc, char** argv) {
     const long rss = peak_rss_bytes();
     std::printf("settle_%s N=%d steps=%ld broadphase=%s", kind.c_str(), n, steps, world.broadphase().name().c_str());
     if (clumps) std::printf(" clumps=%d", world.n_bodies());
-    std::printf(" threads=%d driver=cpp\n", threads);
+    std::printf(" threads=%d driver=cpp", threads);
+    if (rolling) std::printf(" rolling_model=%s rolling_friction=%g", rolling_model.c_str(), rolling_friction);
+    std::printf("\n");
     std::printf("loop_s=%.3f sphere_steps_per_s=%.4g", loop, n * static_cast<double>(steps) / loop);
     if (clumps) std::printf(" clump_steps_per_s=%.4g", world.n_bodies() * static_cast<double>(steps) / loop);
     std::printf("\npeak_rss_bytes=%ld per_sphere=%.0f world_per_sphere=%.0f\n", rss, static_cast<double>(rss) / n,

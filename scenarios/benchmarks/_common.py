@@ -4,6 +4,12 @@ The material, the box of walls, the command line, the timed loop and the printed
 same for settle_spheres.py and settle_clumps.py; only the lattice differs. compare.py parses the
 printed lines (``sphere_steps_per_s=``), so keep their format.
 
+Rolling resistance: ``--rolling-model cdt|epsd`` (``--rolling-friction``, default 0.1 with a
+model) passes ``rolling_model=`` and ``rolling_friction=`` to ``set_interaction`` for the one
+material pair (spheres and walls alike); the head line then ends with ``rolling_model=...
+rolling_friction=...``. The default ``none`` passes neither keyword, so the calls and the
+printed lines are those of the scripts before the option existed.
+
 Threads: ``--threads K`` sets ``OMP_NUM_THREADS=K`` in the environment. The OpenMP runtime reads
 it when the compiled module loads, so call :func:`threads_from_argv` *before* ``import clumpdem``
 (the scripts do); compare.py also passes ``OMP_NUM_THREADS`` to the child's environment.
@@ -20,6 +26,8 @@ import time
 RADIUS = 1e-3
 SKIN = 2e-4   # as the peers' "neighbor 0.0002 bin"
 DT = 5e-6
+ROLLING_MODELS = ("none", "cdt", "epsd")
+ROLLING_FRICTION = 0.1  # mu_r when --rolling-model is given without --rolling-friction
 
 
 def threads_from_argv(argv: list[str] | None = None) -> int | None:
@@ -50,7 +58,30 @@ def parse_args(description: str, nx: int, nz: int, steps: int = 10000) -> argpar
     ap.add_argument("--broadphase", default="grid")
     ap.add_argument("--threads", type=int, default=None,
                     help="OpenMP threads (sets OMP_NUM_THREADS; default: the environment's)")
-    return ap.parse_args()
+    ap.add_argument("--rolling-model", choices=ROLLING_MODELS, default="none",
+                    help="rolling resistance of the material pair (default none: the law without it)")
+    ap.add_argument("--rolling-friction", type=float, default=None,
+                    help=f"rolling friction mu_r with --rolling-model cdt|epsd (default {ROLLING_FRICTION})")
+    args = ap.parse_args()
+    if args.rolling_model == "none":
+        if args.rolling_friction is not None:
+            ap.error("--rolling-friction needs --rolling-model cdt or epsd")
+    elif args.rolling_friction is None:
+        args.rolling_friction = ROLLING_FRICTION
+    return args
+
+
+def rolling_keywords(args) -> dict:
+    """The set_interaction keywords of --rolling-model / --rolling-friction (none: no keywords)."""
+    if getattr(args, "rolling_model", "none") == "none":
+        return {}
+    return {"rolling_model": args.rolling_model, "rolling_friction": args.rolling_friction}
+
+
+def rolling_head(args) -> str:
+    """What the head line gains with a rolling model ("" for none)."""
+    kw = rolling_keywords(args)
+    return "".join(f" {k}={v}" for k, v in kw.items())
 
 
 def glass(cd):
@@ -58,10 +89,11 @@ def glass(cd):
     return cd.Material(young_modulus=1e7, poisson_ratio=0.3, density=2500.0, name="glass")
 
 
-def new_world(cd, mat, length: float, broadphase: str = "grid"):
-    """World with gravity -9.81 z, floor z = 0 and four side walls at x, y = 0 and length; open top."""
+def new_world(cd, mat, length: float, broadphase: str = "grid", interaction: dict | None = None):
+    """World with gravity -9.81 z, floor z = 0 and four side walls at x, y = 0 and length; open top.
+    ``interaction``: further set_interaction keywords (:func:`rolling_keywords`)."""
     world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
-    world.set_interaction(mat, mat, restitution=0.5, friction=0.5)
+    world.set_interaction(mat, mat, restitution=0.5, friction=0.5, **(interaction or {}))
     world.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=mat)
     world.add_plane(point=(0, 0, 0), normal=(1, 0, 0), material=mat)
     world.add_plane(point=(length, 0, 0), normal=(-1, 0, 0), material=mat)
@@ -105,9 +137,10 @@ def timed_loop(world, steps: int) -> float:
     return time.perf_counter() - start
 
 
-def report(case: str, world, steps: int, loop: float, rss0: int, clumps: bool = False) -> None:
+def report(case: str, world, steps: int, loop: float, rss0: int, clumps: bool = False, head_extra: str = "") -> None:
     """The benchmark's lines. Contacts per sphere count sphere pairs of different bodies (no walls),
-    from ``World.contact_counts()`` (no arrays of the contacts are built)."""
+    from ``World.contact_counts()`` (no arrays of the contacts are built). ``head_extra`` ends the
+    head line (:func:`rolling_head`)."""
     n = world.n_spheres
     sphere_contacts = world.contact_counts()["sphere_sphere"]
     rss = peak_rss_bytes()
@@ -117,7 +150,7 @@ def report(case: str, world, steps: int, loop: float, rss0: int, clumps: bool = 
         head += f" clumps={world.n_bodies}"
     if threads is not None:
         head += f" threads={threads}"
-    print(head)
+    print(head + head_extra)
     rate = f"loop_s={loop:.3f} sphere_steps_per_s={n * steps / loop:.4g}"
     if clumps:
         rate += f" clump_steps_per_s={world.n_bodies * steps / loop:.4g}"

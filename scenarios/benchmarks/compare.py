@@ -31,6 +31,19 @@ case through the C++ API, no Python in the process, so its peak RSS is the engin
 bare C++ process; ``--no-cpp`` skips it). The ratio column is the Python script's figure over
 each other row's.
 
+Rolling resistance: ``--rolling-model M`` (none, cdt or epsd; default none) is passed with
+``--rolling-friction`` (default 0.1 with a model) to both clumpdem runs (the scripts' and the
+driver's options of the same names); the peers always run their own inputs, without rolling
+resistance (a note says so). A comma list such as ``--rolling-model none,epsd`` runs clumpdem
+once per model within each rep, interleaved, the rows named ``clumpdem``, ``clumpdem_cpp`` for
+none and ``clumpdem+epsd``, ``clumpdem_cpp+epsd`` for a model; the ratio column is then the
+first row's figure over each row's, and "rolling cost" lines give, per clumpdem run, the median
+over reps of the first model's rate over each other model's (how many times slower the model
+makes the run), also in the JSON's ``rolling_cost``::
+
+    .venv/bin/python scenarios/benchmarks/compare.py --case settle_spheres --nz 10 --steps 10000 \
+        --peers none --rolling-model none,epsd
+
 Figures: sphere-steps/s = N x steps / loop seconds with each code's own loop timer, setup
 excluded: LIGGGHTS and LAMMPS "Loop time of X on P procs for S steps with N atoms" (the last
 such line: LIGGGHTS's clump input inserts in an untimed 1-step run first), YADE's RESULT line,
@@ -70,6 +83,8 @@ LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps
 KV_RE = re.compile(r"([A-Za-z_]+)=([^\s]+)")
 # The same cases through the C++ API (benchmarks/settle.cpp), when built: no Python in the process.
 CPP_DRIVER = os.path.join(ROOT, "build", "benchmarks", "clumpdem_settle")
+ROLLING_MODELS = ("none", "cdt", "epsd")  # as _common.py's --rolling-model
+ROLLING_FRICTION = 0.1
 
 
 def run_child(cmd: list[str], cwd: str, env: dict, log_path: str, timeout: float) -> dict:
@@ -153,15 +168,17 @@ def parse_yade(text: str) -> dict:
             "contacts_per_sphere": float(kv["pp_contacts_per_particle"]), "ke": float(kv["ke"])}
 
 
-def command(code: str, args, case_dir: str) -> tuple[list[str], str | None]:
-    """The child's command line and the input file to copy into its directory (None: clumpdem)."""
+def command(code: str, args, case_dir: str, rolling: str = "none") -> tuple[list[str], str | None]:
+    """The child's command line and the input file to copy into its directory (None: clumpdem).
+    ``rolling``: clumpdem's rolling model ("none": no rolling options on the command line)."""
     nz, steps, ranks = str(args.nz), str(args.steps), args.peer_ranks
+    roll = [] if rolling == "none" else ["--rolling-model", rolling, "--rolling-friction", str(args.rolling_friction)]
     if code == "clumpdem":
         return ([args.python, os.path.join(HERE, f"{args.case}.py"), "--nz", nz, "--steps", steps,
-                 "--threads", str(args.threads)], None)
+                 "--threads", str(args.threads)] + roll, None)
     if code == "clumpdem_cpp":
-        return ([CPP_DRIVER, args.case.split("_")[1], "--nz", nz, "--steps", steps, "--threads", str(args.threads)],
-                None)
+        return ([CPP_DRIVER, args.case.split("_")[1], "--nz", nz, "--steps", steps, "--threads", str(args.threads)]
+                + roll, None)
     if code == "yade":
         return ["yade", "-n", "-x", f"-j{ranks}", "settle.py", nz, steps], os.path.join(case_dir, "yade", "settle.py")
     exe = EXECUTABLES[code]
@@ -209,14 +226,36 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the peers' temporary directories")
     ap.add_argument("--no-cpp", dest="cpp", action="store_false",
                     help="skip the C++ driver build/benchmarks/clumpdem_settle (run by default when built)")
+    ap.add_argument("--rolling-model", default="none",
+                    help="clumpdem's rolling resistance: none, cdt or epsd, or a comma list (none,epsd) to run "
+                         "clumpdem once per model in each rep; the peers run without (default none)")
+    ap.add_argument("--rolling-friction", type=float, default=None,
+                    help=f"clumpdem's rolling friction mu_r with a rolling model (default {ROLLING_FRICTION})")
     args = ap.parse_args()
     if args.nz is None:
         args.nz = 10 if args.case == "settle_spheres" else 5
     case_dir = os.path.abspath(os.path.join(args.shared, args.case))
+    models = [m.strip().lower() for m in args.rolling_model.split(",")]
+    for m in models:
+        if m not in ROLLING_MODELS:
+            ap.error(f"unknown rolling model {m!r} (choose from {', '.join(ROLLING_MODELS)})")
+    if len(set(models)) != len(models):
+        ap.error(f"--rolling-model lists a model twice: {args.rolling_model}")
+    rolling = models != ["none"]
+    if not any(m != "none" for m in models):
+        if args.rolling_friction is not None:
+            ap.error("--rolling-friction needs --rolling-model cdt or epsd")
+    elif args.rolling_friction is None:
+        args.rolling_friction = ROLLING_FRICTION
+    if args.rolling_friction is not None and not args.rolling_friction >= 0.0:
+        ap.error("--rolling-friction must be >= 0")
 
-    codes = ["clumpdem"]
+    # label -> (code, rolling model): the clumpdem runs once per model, then the peers.
+    kinds = ["clumpdem"]
     if args.cpp and os.access(CPP_DRIVER, os.X_OK):
-        codes.append("clumpdem_cpp")
+        kinds.append("clumpdem_cpp")
+    variants = {(k if m == "none" else f"{k}+{m}"): (k, m) for m in models for k in kinds}
+    codes = list(variants)
     requested = [] if args.peers.strip().lower() in ("", "none") else [p.strip().lower() for p in args.peers.split(",")]
     skipped = {}
     for peer in requested:
@@ -232,27 +271,39 @@ def main() -> int:
                 skipped[peer] = f"no input {inp}"
             else:
                 codes.append(peer)
+                variants[peer] = (peer, "none")
     for peer, why in skipped.items():
         print(f"# skipping {peer}: {why}")
+    peers_note = ""
+    if any(m != "none" for m in models) and requested:
+        peers_note = (f"# note: the peers ({', '.join(requested)}) run their own inputs without rolling resistance; "
+                      f"--rolling-model {args.rolling_model} (rolling_friction={args.rolling_friction}) applies to "
+                      f"clumpdem only")
+        print(peers_note)
 
-    print(f"# compare {args.case} nz={args.nz} steps={args.steps} reps={args.reps} threads={args.threads} "
-          f"peer_ranks={args.peer_ranks} codes={','.join(codes)}", flush=True)
+    head = (f"# compare {args.case} nz={args.nz} steps={args.steps} reps={args.reps} threads={args.threads} "
+            f"peer_ranks={args.peer_ranks} codes={','.join(codes)}")
+    if rolling:
+        head += f" rolling_model={','.join(models)} rolling_friction={args.rolling_friction}"
+    print(head, flush=True)
     runs: dict[str, list[dict]] = {c: [] for c in codes}
+    w = max([12] + [len(c) for c in codes])  # the code column (12 unless a label is longer)
     tmp_root = tempfile.mkdtemp(prefix=f"compare_{args.case}_")
     for rep in range(1, args.reps + 1):
-        for code in codes:
-            cmd, inp = command(code, args, case_dir)
+        for label in codes:
+            code, model = variants[label]
+            cmd, inp = command(code, args, case_dir, model)
             env = os.environ.copy()
             env["OMP_NUM_THREADS"] = str(args.threads if code.startswith("clumpdem") else 1)
             # NumPy's BLAS threads (the clumpdem scripts import NumPy) never compete for the cores.
             env.setdefault("OPENBLAS_NUM_THREADS", "1")
-            workdir = os.path.join(tmp_root, f"{code}_{rep}")
+            workdir = os.path.join(tmp_root, f"{label}_{rep}")
             os.makedirs(workdir)
             if inp is not None:
                 shutil.copy(inp, workdir)
             res = run_child(cmd, workdir if inp is not None else ROOT, env, os.path.join(workdir, "stdout.txt"),
                             args.timeout)
-            record = {"code": code, "rep": rep, "cmd": cmd, "rc": res["rc"], "process_wall_s": res["process_wall_s"],
+            record = {"code": label, "rep": rep, "cmd": cmd, "rc": res["rc"], "process_wall_s": res["process_wall_s"],
                       "peak_rss_bytes": res["peak_rss_bytes"]}
             try:
                 if res["rc"] != 0:
@@ -260,49 +311,70 @@ def main() -> int:
                 parser = {"clumpdem": parse_clumpdem, "clumpdem_cpp": parse_clumpdem,
                           "yade": parse_yade}.get(code, parse_lammps_like)
                 record.update(parser(res["output"]))
-                print(f"rep {rep} {code:12s} {record['sphere_steps_per_s']:.4g} sphere-steps/s"
+                print(f"rep {rep} {label:{w}s} {record['sphere_steps_per_s']:.4g} sphere-steps/s"
                       f"  loop {record['loop_s']:.2f} s  process {res['process_wall_s']:.1f} s"
                       f"  peak RSS {res['peak_rss_bytes'] / 2**20:.1f} MiB"
                       f" ({res['peak_rss_bytes'] / record['n_spheres']:.0f} B/sphere)", flush=True)
             except ValueError as err:
                 record["error"] = str(err)
                 tail = "\n".join(res["output"].splitlines()[-15:])
-                print(f"rep {rep} {code:12s} FAILED: {err}\n{tail}", flush=True)
-            runs[code].append(record)
+                print(f"rep {rep} {label:{w}s} FAILED: {err}\n{tail}", flush=True)
+            if model != "none":
+                record["rolling_model"], record["rolling_friction"] = model, args.rolling_friction
+            runs[label].append(record)
     if not args.keep:
         shutil.rmtree(tmp_root, ignore_errors=True)
 
     summary = {c: summarize(runs[c]) for c in codes}
-    base = summary["clumpdem"].get("median")
+    first = codes[0]  # clumpdem's Python script with the first rolling model ("clumpdem" by default)
+    base = summary[first].get("median")
     for c in codes[1:]:
         if base and summary[c].get("median"):
             summary[c]["clumpdem_ratio"] = base / summary[c]["median"]
-        paired = [a["sphere_steps_per_s"] / b["sphere_steps_per_s"] for a, b in zip(runs["clumpdem"], runs[c])
+        paired = [a["sphere_steps_per_s"] / b["sphere_steps_per_s"] for a, b in zip(runs[first], runs[c])
                   if "sphere_steps_per_s" in a and "sphere_steps_per_s" in b]
         if paired:  # rep i of clumpdem over rep i of the peer: less sensitive to load drifting between reps
             summary[c]["paired_ratio_median"] = statistics.median(paired)
             summary[c]["paired_ratios"] = paired
+    # Per clumpdem run, the first model's rate over each other model's, rep by rep (paired).
+    rolling_cost = {}
+    for k in kinds:
+        ref = k if models[0] == "none" else f"{k}+{models[0]}"
+        for m in models[1:]:
+            label = k if m == "none" else f"{k}+{m}"
+            paired = [a["sphere_steps_per_s"] / b["sphere_steps_per_s"] for a, b in zip(runs[ref], runs[label])
+                      if "sphere_steps_per_s" in a and "sphere_steps_per_s" in b]
+            if paired:
+                rolling_cost[f"{ref}/{label}"] = {"paired_ratio_median": statistics.median(paired),
+                                                  "paired_ratios": paired}
     n = next((s["n_spheres"] for s in summary.values() if s.get("n_spheres")), None)
     print(f"\n{args.case}, {n} spheres, {args.steps} steps, median of {args.reps} (range); "
-          f"clumpdem threads={args.threads}, peer ranks={args.peer_ranks}")
-    print(f"{'code':12s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
+          f"clumpdem threads={args.threads}, peer ranks={args.peer_ranks}"
+          + (f"; clumpdem rolling_model={','.join(models)} rolling_friction={args.rolling_friction}" if rolling else ""))
+    if peers_note:
+        print(peers_note)
+    print(f"{'code':{w}s} {'sphere-steps/s':>14s} {'range':>21s} {'loop_s':>8s} {'RSS B/sphere':>12s} "
           f"{'contacts/sph':>12s} {'ke J':>10s} {'rebuilds':>8s} {'clumpdem/code':>13s}")
     for c in codes:
         s = summary[c]
         if not s.get("ok_runs"):
-            print(f"{c:12s} {'failed':>14s}")
+            print(f"{c:{w}s} {'failed':>14s}")
             continue
-        ratio = "-" if c == "clumpdem" else fmt(s.get("clumpdem_ratio"), ".2f")
-        paired = "-" if c == "clumpdem" else fmt(s.get("paired_ratio_median"), ".2f")
+        ratio = "-" if c == first else fmt(s.get("clumpdem_ratio"), ".2f")
+        paired = "-" if c == first else fmt(s.get("paired_ratio_median"), ".2f")
         span = f"({s['min']:.3g} - {s['max']:.3g})"
-        print(f"{c:12s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
+        print(f"{c:{w}s} {s['median']:14.4g} {span:>21s} {s['loop_s_median']:8.2f} {s['peak_rss_per_sphere']:12.0f} "
               f"{fmt(s.get('contacts_per_sphere'), '.3f'):>12s} {fmt(s.get('ke'), '.4g'):>10s} "
               f"{fmt(s.get('neighbor_rebuilds'), '.0f'):>8s} {ratio:>13s} {paired:>6s}")
+    for pair, cost in rolling_cost.items():
+        ratios = ", ".join(f"{r:.3f}" for r in cost["paired_ratios"])
+        print(f"rolling cost {pair}: {cost['paired_ratio_median']:.3f} (median over reps of rep i's rate ratio: {ratios})")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"case": args.case, "nz": args.nz, "steps": args.steps, "reps": args.reps,
                        "threads": args.threads, "peer_ranks": args.peer_ranks, "skipped": skipped,
-                       "summary": summary, "runs": runs}, f, indent=1)
+                       "rolling_models": models, "rolling_friction": args.rolling_friction,
+                       "rolling_cost": rolling_cost, "summary": summary, "runs": runs}, f, indent=1)
     failed = any(not summary[c].get("ok_runs") for c in codes)
     return 1 if failed else 0
 

@@ -18,6 +18,8 @@ contacts between spheres of different clumps (walls excluded), per sphere.
     .venv/bin/python scenarios/benchmarks/settle_clumps.py --nz 5 --steps 10000
     .venv/bin/python scenarios/benchmarks/settle_clumps.py --nz 20 --steps 2000
 
+--rolling-model cdt|epsd (--rolling-friction, default 0.1): as in settle_spheres.py.
+
 Side by side with LIGGGHTS and LAMMPS: scenarios/benchmarks/compare.py --case settle_clumps.
 """
 from __future__ import annotations
@@ -43,9 +45,9 @@ def clump_template(mat) -> cd.Template:
     return t
 
 
-def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World:
+def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid", interaction: dict | None = None) -> cd.World:
     mat = _common.glass(cd)
-    world = _common.new_world(cd, mat, nx * SPACING, broadphase)
+    world = _common.new_world(cd, mat, nx * SPACING, broadphase, interaction)
     clump = clump_template(mat)
     _common.fill_lattice(world, clump, nx, nz, SPACING, seed)
     _common.finish_setup(world)
@@ -55,9 +57,9 @@ def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World
 def main() -> None:
     args = _common.parse_args("settle_clumps benchmark", nx=20, nz=5)
     rss0 = _common.peak_rss_bytes()
-    world = build(args.nx, args.nz, broadphase=args.broadphase)
+    world = build(args.nx, args.nz, broadphase=args.broadphase, interaction=_common.rolling_keywords(args))
     loop = _common.timed_loop(world, args.steps)
-    _common.report("settle_clumps", world, args.steps, loop, rss0, clumps=True)
+    _common.report("settle_clumps", world, args.steps, loop, rss0, clumps=True, head_extra=_common.rolling_head(args))
 
 
 if __name__ == "__main__":

@@ -9,6 +9,10 @@ of the stepping loop alone (setup excluded, as for the peers), and peak resident
 
     .venv/bin/python scenarios/benchmarks/settle_spheres.py --nz 10 --steps 10000
     .venv/bin/python scenarios/benchmarks/settle_spheres.py --nz 40 --steps 2500
+    .venv/bin/python scenarios/benchmarks/settle_spheres.py --nz 10 --steps 10000 --rolling-model epsd
+
+--rolling-model cdt|epsd (--rolling-friction, default 0.1) adds rolling resistance to the one
+material pair (spheres and walls); the default none leaves the law and the output as before.
 
 Side by side with LIGGGHTS and LAMMPS: scenarios/benchmarks/compare.py --case settle_spheres.
 """
@@ -23,9 +27,9 @@ SPACING = 2.2e-3
 RADIUS = _common.RADIUS
 
 
-def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World:
+def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid", interaction: dict | None = None) -> cd.World:
     mat = _common.glass(cd)
-    world = _common.new_world(cd, mat, nx * SPACING, broadphase)
+    world = _common.new_world(cd, mat, nx * SPACING, broadphase, interaction)
     ball = cd.Template.sphere(radius=RADIUS, material=mat)
     _common.fill_lattice(world, ball, nx, nz, SPACING, seed)
     _common.finish_setup(world)
@@ -35,9 +39,9 @@ def build(nx: int, nz: int, seed: int = 1, broadphase: str = "grid") -> cd.World
 def main() -> None:
     args = _common.parse_args("settle_spheres benchmark", nx=40, nz=10)
     rss0 = _common.peak_rss_bytes()
-    world = build(args.nx, args.nz, broadphase=args.broadphase)
+    world = build(args.nx, args.nz, broadphase=args.broadphase, interaction=_common.rolling_keywords(args))
     loop = _common.timed_loop(world, args.steps)
-    _common.report("settle_spheres", world, args.steps, loop, rss0)
+    _common.report("settle_spheres", world, args.steps, loop, rss0, head_extra=_common.rolling_head(args))
 
 
 if __name__ == "__main__":
