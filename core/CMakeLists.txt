@@ -10,7 +10,15 @@ set(CLUMPDEM_WORLD_SOURCES
   src/template.cpp
   src/broadphase.cpp
   src/grid_broadphase.cpp
-  src/world.cpp
+  src/world/world.cpp
+  src/world/scene.cpp
+  src/world/time_step.cpp
+  src/world/integrate.cpp
+  src/world/neighbor_lists.cpp
+  src/world/contact_partition.cpp
+  src/world/contact_pass.cpp
+  src/world/output.cpp
+  src/world/queries.cpp
   src/sphere_kernels.cpp
   src/sphere_kernels_avx2.cpp
   src/sphere_kernels_avx512.cpp

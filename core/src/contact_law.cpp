@@ -62,6 +62,7 @@ ContactResult evaluate_law(const PairLaw& law, const ContactKinematics& k, Conta
   c.n = lanes(k.normal);
   c.v = lanes(k.velocity);
   c.w = lanes(k.angular_velocity);
+  c.w_half = lanes(k.half_step_angular_velocity.allFinite() ? k.half_step_angular_velocity : k.angular_velocity);
   c.r_star = k.r_star;
   c.m_star = k.m_star;
   c.zeta_n = law.zeta_n;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "clumpdem/material.hpp"
 #include "clumpdem/pair_law.hpp"
@@ -79,6 +80,8 @@ struct ContactKinematics {
   Vec3 normal = Vec3::UnitZ();            // n, unit, from i to j
   Vec3 velocity = Vec3::Zero();           // j's surface relative to i's at the contact point, m/s
   Vec3 angular_velocity = Vec3::Zero();   // omega_j - omega_i, rad/s
+  // The same from the half-step angular momenta (cdt, epsd; docs/method.md); NaN: as above.
+  Vec3 half_step_angular_velocity = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   double r_star = 0.0, m_star = 0.0;      // R* (m), m* (kg)
   double contact_area = 0.0;              // area of the intersection circle, m^2 (sjkr)
   double inv_inertia_sum = 0.0;           // 1/I_i + 1/I_j, 1/(kg m^2) (cdt's limit)

@@ -1,20 +1,25 @@
-// Output interface: a writer sees a consistent state of the world after a step.
+// Output interface: a writer sees the model and a consistent state after a step
+// (world_data.hpp), not the World.
 #pragma once
 
-namespace clumpdem {
+#include "clumpdem/world_data.hpp"
 
-class World;
+namespace clumpdem {
 
 class Writer {
  public:
   virtual ~Writer() = default;
-  // Called once, before the first frame. The scene (bodies, templates, walls) is fixed from here.
-  virtual void begin(const World& world) = 0;
-  // Called at the recording times; the world is between steps (positions, velocities and
-  // angular velocities all at world.time()).
-  virtual void write_frame(const World& world) = 0;
+  // Called once, before the first frame. The scene (bodies, templates, walls) is fixed from
+  // here; model.dt and model.skin are the time step and skin in use.
+  virtual void begin(const WorldModel& model, const WorldState& state) = 0;
+  // Called at the recording times; the state is between steps (positions, velocities and
+  // state.angular_velocity(model) all at state.time).
+  virtual void write_frame(const WorldModel& model, const WorldState& state) = 0;
   // Called when the world is destroyed or the writer is removed.
-  virtual void end(const World& world) { (void)world; }
+  virtual void end(const WorldModel& model, const WorldState& state) {
+    (void)model;
+    (void)state;
+  }
 };
 
 }  // namespace clumpdem

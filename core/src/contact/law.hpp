@@ -36,7 +36,11 @@ struct ContactLanes {
   V r_star, m_star;
   V zeta_n, zeta_t;  // the damping ratios (the law's, or shared out by body-pair damping)
   // Read only by the sub-models that need them (evaluate<true>):
-  Soa w;             // omega_j - omega_i, rad/s
+  Soa w;             // omega_j - omega_i, rad/s (at the time of the contact velocities)
+  // The same from the angular momenta at the half step, L(t - h/2) (what the next kick adds to):
+  // cdt's direction and limit and epsd's spring increment read it (leapfrog: the couple that
+  // stops the rolling stops it, and the spring keeps its energy).
+  Soa w_half;
   V area;            // area of the intersection circle, m^2 (sjkr)
   V inv_inertia_sum; // 1/I_i + 1/I_j, 1/(kg m^2) (cdt)
   V rolling_inertia; // I_r, kg m^2 (epsd's viscous part)

@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "clumpdem/world.hpp"
+#include "clumpdem/world_data.hpp"
 #include "h5util.hpp"
 
 namespace clumpdem {
@@ -131,23 +131,23 @@ struct Hdf5Writer::Impl : h5::Ops {
     return ok;
   }
 
-  void write_scene(const World& world);
+  void write_scene(const WorldModel& model);
 };
 
-void Hdf5Writer::Impl::write_scene(const World& world) {
+void Hdf5Writer::Impl::write_scene(const WorldModel& model) {
   const hid_t root = file.get();
-  const auto& materials = world.materials();
+  const auto& materials = model.materials;
 
   // Root attributes.
   attr_string(root, "format", "clumpdem-trajectory");
   attr_int(root, "format_version", kFormatVersion);
   attr_string(root, "units", "SI (m, kg, s, N, rad)");
   attr_string(root, "orientation_convention", "(w, x, y, z), body (principal) frame to world");
-  attr_double(root, "time_step", world.dt());
-  const Vec3& g = world.gravity();
+  attr_double(root, "time_step", model.dt);
+  const Vec3& g = model.gravity;
   attr_doubles(root, "gravity", {3}, g.data());
   // The skin in effect (world.skin, or the core's default).
-  const double skin = world.effective_skin();
+  const double skin = model.skin;
   attr_double(root, "skin", skin);
 
   // Materials.
@@ -166,7 +166,7 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
   // Templates.
   {
     Handle grp = group(root, "template");
-    const auto& templates = world.templates();
+    const auto& templates = model.templates;
     for (std::size_t k = 0; k < templates.size(); ++k) {
       const Template& t = *templates[k];
       Handle tg = group(grp.get(), std::to_string(k));
@@ -193,7 +193,7 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
   // Walls (zero-length datasets when there are none).
   {
     Handle grp = group(root, "wall");
-    const auto& walls = world.walls();
+    const auto& walls = model.walls;
     const hsize_t w = walls.size();
     std::vector<double> point, normal;
     std::vector<int> material;
@@ -210,7 +210,7 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
   // Interactions, one group per material pair.
   {
     Handle grp = group(root, "interaction");
-    for (const auto& [pair, inter] : world.interactions()) {
+    for (const auto& [pair, inter] : model.interactions) {
       Handle ig = group(grp.get(), std::to_string(pair.first) + "_" + std::to_string(pair.second));
       attr_int(ig.get(), "material_a", pair.first);
       attr_int(ig.get(), "material_b", pair.second);
@@ -235,7 +235,7 @@ void Hdf5Writer::Impl::write_scene(const World& world) {
   // Bodies: the fixed template index, and the per-frame series.
   {
     Handle grp = group(root, "body");
-    const std::vector<int>& tmpl = world.body_template();
+    const std::vector<int>& tmpl = model.body_template;
     dataset(grp.get(), "template", H5T_STD_I32LE, H5T_NATIVE_INT, {n_bodies}, tmpl.data());
     position = Series{extendible(grp.get(), "position", H5T_IEEE_F64LE, {n_bodies, 3}, 8), 3};
     orientation = Series{extendible(grp.get(), "orientation", H5T_IEEE_F64LE, {n_bodies, 4}, 8), 4};
@@ -263,44 +263,45 @@ Hdf5Writer::~Hdf5Writer() {
 
 const std::string& Hdf5Writer::path() const { return impl_->path; }
 
-void Hdf5Writer::begin(const World& world) {
+void Hdf5Writer::begin(const WorldModel& model, const WorldState& state) {
   Impl& im = *impl_;
   if (im.state == Impl::State::ended)
     throw std::runtime_error("Hdf5Writer('" + im.path + "'): begin() after end(); the file is closed");
   if (im.state == Impl::State::begun)
     throw std::runtime_error("Hdf5Writer('" + im.path + "'): begin() called twice; use one writer per run");
-  im.n_bodies = static_cast<hsize_t>(world.n_bodies());
-  im.write_scene(world);
+  im.n_bodies = static_cast<hsize_t>(model.n_bodies());
+  (void)state;
+  im.write_scene(model);
   im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
   im.state = Impl::State::begun;
 }
 
-void Hdf5Writer::write_frame(const World& world) {
+void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   Impl& im = *impl_;
   if (im.state != Impl::State::begun)
     throw std::runtime_error("Hdf5Writer('" + im.path + "'): write_frame() " +
                              (im.state == Impl::State::created ? "before begin()" : "after end()"));
-  if (static_cast<hsize_t>(world.n_bodies()) != im.n_bodies)
+  if (static_cast<hsize_t>(model.n_bodies()) != im.n_bodies)
     throw std::runtime_error("Hdf5Writer('" + im.path + "'): the number of bodies changed from " +
-                             std::to_string(im.n_bodies) + " at begin() to " + std::to_string(world.n_bodies()) +
+                             std::to_string(im.n_bodies) + " at begin() to " + std::to_string(model.n_bodies()) +
                              "; a trajectory file holds a fixed set of bodies");
   // Body data first, /step, then /time last: a reader that takes T from /time's length sees only
   // complete frames, whatever the other extents are.
   const double* none = nullptr;
   auto packed = [&](const auto& v) { return v.empty() ? none : v.front().data(); };
-  im.append_series(im.position, packed(world.body_position()), "/body/position");
-  im.append_series(im.orientation, packed(world.body_orientation()), "/body/orientation");
-  im.append_series(im.velocity, packed(world.body_velocity()), "/body/velocity");
-  im.append_series(im.angular_velocity, packed(world.body_angular_velocity()), "/body/angular_velocity");
-  const std::int64_t step = world.step_count();
+  im.append_series(im.position, packed(state.position), "/body/position");
+  im.append_series(im.orientation, packed(state.orientation), "/body/orientation");
+  im.append_series(im.velocity, packed(state.velocity), "/body/velocity");
+  im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
+  const std::int64_t step = state.steps;
   im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
-  const double t = world.time();
+  const double t = state.time;
   im.append(im.time.get(), {}, H5T_NATIVE_DOUBLE, &t, "/time");
   im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
   ++im.n_frames;
 }
 
-void Hdf5Writer::end(const World& /*world*/) {
+void Hdf5Writer::end(const WorldModel& /*model*/, const WorldState& /*state*/) {
   Impl& im = *impl_;
   if (im.state == Impl::State::ended) return;
   if (!im.close_all()) im.fail("closing the file");

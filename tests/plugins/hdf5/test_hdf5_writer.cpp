@@ -37,12 +37,11 @@ struct Snapshot {
 
 class Recorder : public Writer {
  public:
-  void begin(const World&) override { ++begun; }
-  void write_frame(const World& w) override {
-    frames.push_back({w.time(), w.step_count(), w.body_position(), w.body_velocity(), w.body_angular_velocity(),
-                      w.body_orientation()});
+  void begin(const WorldModel&, const WorldState&) override { ++begun; }
+  void write_frame(const WorldModel& m, const WorldState& s) override {
+    frames.push_back({s.time, s.steps, s.position, s.velocity, s.angular_velocity(m), s.orientation});
   }
-  void end(const World&) override { ++ended; }
+  void end(const WorldModel&, const WorldState&) override { ++ended; }
   std::vector<Snapshot> frames;
   int begun = 0, ended = 0;
 };
@@ -459,19 +458,19 @@ TEST_F(Hdf5WriterTest, ChangedBodyCountThrows) {
   Scene a, b;
   b.world->add_body(b.ball, Vec3(0.08, 0.02, 0.08));
   Hdf5Writer w(file("count.h5"));
-  EXPECT_THROW(w.write_frame(*a.world), std::runtime_error);  // before begin
-  w.begin(*a.world);
-  EXPECT_THROW(w.begin(*a.world), std::runtime_error);
-  w.write_frame(*a.world);
+  EXPECT_THROW(w.write_frame(a.world->model(), a.world->state()), std::runtime_error);  // before begin
+  w.begin(a.world->model(), a.world->state());
+  EXPECT_THROW(w.begin(a.world->model(), a.world->state()), std::runtime_error);
+  w.write_frame(a.world->model(), a.world->state());
   try {
-    w.write_frame(*b.world);
+    w.write_frame(b.world->model(), b.world->state());
     ADD_FAILURE() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("number of bodies"), std::string::npos) << e.what();
   }
-  w.write_frame(*a.world);  // the failed frame left nothing behind
-  w.end(*a.world);
-  EXPECT_THROW(w.write_frame(*a.world), std::runtime_error);  // after end
+  w.write_frame(a.world->model(), a.world->state());  // the failed frame left nothing behind
+  w.end(a.world->model(), a.world->state());
+  EXPECT_THROW(w.write_frame(a.world->model(), a.world->state()), std::runtime_error);  // after end
 
   const hid_t f = H5Fopen(file("count.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
@@ -487,10 +486,10 @@ TEST_F(Hdf5WriterTest, DestructorClosesTheFile) {
   {
     auto h5 = std::make_shared<Hdf5Writer>(path);
     Recorder rec;
-    h5->begin(*scene.world);
+    h5->begin(scene.world->model(), scene.world->state());
     for (int k = 0; k < 3; ++k) {
-      h5->write_frame(*scene.world);
-      rec.write_frame(*scene.world);
+      h5->write_frame(scene.world->model(), scene.world->state());
+      rec.write_frame(scene.world->model(), scene.world->state());
       scene.world->step(5);
     }
     frames = rec.frames;

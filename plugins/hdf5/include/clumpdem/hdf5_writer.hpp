@@ -25,11 +25,11 @@ class Hdf5Writer : public Writer {
   Hdf5Writer& operator=(const Hdf5Writer&) = delete;
 
   // Writes the scene; fixes the number of bodies N. Called once.
-  void begin(const World& world) override;
-  // Appends one frame; throws std::runtime_error if world.n_bodies() differs from N at begin().
-  void write_frame(const World& world) override;
+  void begin(const WorldModel& model, const WorldState& state) override;
+  // Appends one frame; throws std::runtime_error if model.n_bodies() differs from N at begin().
+  void write_frame(const WorldModel& model, const WorldState& state) override;
   // Closes the file (it is complete after this). Later write_frame() calls throw.
-  void end(const World& world) override;
+  void end(const WorldModel& model, const WorldState& state) override;
 
   const std::string& path() const;
 

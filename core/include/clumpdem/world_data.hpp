@@ -1,0 +1,175 @@
+// The World's data in three parts, after MuJoCo's mjModel / mjData: the model (what is
+// constant while the scene is not edited), the state (what a step advances) and the workspace
+// (what a step derives and keeps between steps for speed). The stage functions of a step
+// (core/src/world/stages.hpp) take the model by const reference: their signatures say what
+// they change. Writers receive the model and the state.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "clumpdem/material.hpp"
+#include "clumpdem/pair_law.hpp"
+#include "clumpdem/sphere_tree.hpp"
+#include "clumpdem/template.hpp"
+#include "clumpdem/types.hpp"
+
+namespace clumpdem {
+
+// An infinite plane wall; the half-space on the side of `normal` is inside.
+struct Wall {
+  Vec3 point;      // m
+  Vec3 normal;     // unit, pointing into the allowed region
+  int material;    // index into World::materials()
+};
+
+// Per template: the midphase tree over its members (body frame), and for each member the
+// other members it overlaps (CSR: overlap[overlap_first[i] .. overlap_first[i+1])) for the
+// buried-contact filter (docs/method.md "Midphase and buried contacts").
+struct TemplateMidphase {
+  SphereTree tree;
+  std::vector<int> overlap_first, overlap;
+};
+
+// What is constant while the scene is not edited: materials and the compiled interaction
+// table, templates, walls, and the per-body and per-sphere constants.
+struct WorldModel {
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  double dt = 0.0;    // the time step in use (World::dt()), s; set when a step or a frame begins
+  double skin = 0.0;  // the skin in use (World::effective_skin()), m; likewise
+
+  std::vector<Material> materials;
+  std::map<std::pair<int, int>, Interaction> interactions;  // (material, material), first <= second
+  // The laws compiled per material pair, n_materials^2 (World::check_scene()); whether some
+  // law has rolling, twisting or cohesion (the lists then hold their history and outputs) or
+  // JKR; the largest distance at which a JKR contact breaks, m.
+  std::vector<PairLaw> pair_table;
+  bool extended = false, jkr = false;
+  double jkr_reach = 0.0;
+
+  std::vector<TemplatePtr> templates;
+  std::vector<int> template_material;
+  std::vector<TemplateMidphase> template_midphase;
+  std::vector<double> template_center_radius;  // per template: largest |member centre|, m
+
+  std::vector<Wall> walls;
+  std::vector<double> wall_data;  // per wall: point, normal, 2 unused (the vector kernels' layout)
+
+  // Per body: template, first member sphere, 1 / mass, 1 / I1 (used if isotropic), whether it
+  // is isotropic (I1 = I2 = I3), and whether it is one sphere centred at its COM (the fast
+  // path: no rotation of members). The principal inertia and the largest member-centre
+  // distance are the template's.
+  std::vector<int> body_template, body_first_sphere;
+  std::vector<double> body_inv_mass, body_inv_inertia;
+  std::vector<std::uint8_t> body_isotropic, body_plain_sphere;
+  // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres
+  // with isotropic inertia, for the body kernel.
+  std::vector<std::uint8_t> plain_block;
+
+  // Per member sphere in the world: radius, owning body, material.
+  std::vector<double> sphere_radius;
+  std::vector<int> sphere_body, sphere_material;
+  double min_sphere_radius = std::numeric_limits<double>::infinity();
+  bool spheres_are_bodies = false;  // every body a plain sphere: sphere s is body s
+
+  int n_bodies() const { return static_cast<int>(body_template.size()); }
+  int n_spheres() const { return static_cast<int>(sphere_radius.size()); }
+  const PairLaw& pair_law(int mat_a, int mat_b) const { return pair_table[mat_a * materials.size() + mat_b]; }
+  // 1 / (the smallest principal moment of inertia) of a body, 1/(kg m^2).
+  double body_max_inv_inertia(int body) const;
+};
+
+// Candidate pairs (neighbour list) in structure-of-arrays form, sorted by key, with the
+// contact history and the last force (for contacts()). The contact point is not kept:
+// contacts() forms it again from the sphere centres, which between steps are those the last
+// evaluation saw.
+struct PairList {
+  std::vector<std::uint64_t> key;  // (sphere a << 32) | sphere b, a < b; or (sphere << 32) | wall
+  std::vector<Vec3> xi;            // tangential displacement, m
+  std::vector<Vec3> force;         // last force on the b side (the sphere for walls), N
+  std::vector<std::uint8_t> touching;
+  // Only while some law has rolling, twisting or cohesion (WorldModel::extended), else empty:
+  // the epsd spring couple (N m) and marshall twist (rad), history like xi; and the last
+  // evaluation's couples on the b side (rolling + twisting, and the twisting part alone) and
+  // cohesive normal force, like `force`.
+  std::vector<Vec3> rolling, couple, twisting_couple;
+  std::vector<double> twisting, cohesion;
+  bool extended = false;  // the arrays above are held
+  std::size_t size() const { return key.size(); }
+  // Only the touching slots kept (keys, history), the others returned.
+  void keep_touching();
+  // New keys (sorted) become the list, `keys` is left empty; the history of keys also in the
+  // old list is carried over. The forces are taken afresh (zero).
+  void replace_keys(std::vector<std::uint64_t>& keys);
+};
+
+// What a step advances: time, the bodies' poses and momenta, the forces at the current time,
+// the member spheres' centres, and the contact history.
+struct WorldState {
+  double time = 0.0;
+  long steps = 0;
+  std::vector<Vec3> position, velocity, angular_momentum;
+  std::vector<Quat> orientation;
+  std::vector<Vec3> force, torque;  // contact + external, at `time`
+  // External loads, one per body; empty while every load is +0 (none set yet, or only +0
+  // ones), which is what they would hold.
+  std::vector<Vec3> external_force, external_torque;
+  bool external_loads = false;  // some body has a non-zero external load (implies stored)
+  // Whether the body pass has zeroed force and torque for the contact pass to sum into.
+  bool forces_cleared = false;
+  std::vector<Vec3> sphere_position;
+  // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
+  std::vector<Vec3> contact_velocity, contact_angular_velocity;
+  PairList sphere_pairs, wall_pairs;
+
+  // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step; empty
+  // (not held) from the start of a step until asked for again.
+  const std::vector<Vec3>& angular_velocity(const WorldModel& model) const;
+  void release_angular_velocity();
+  mutable std::vector<Vec3> angular_velocity_cache;
+  mutable bool angular_velocity_valid = true;
+};
+
+// Wall-clock seconds spent in each stage of step() (docs/performance.md "Where the time goes").
+struct StageTimes {
+  double bodies = 0.0;          // per body: force and torque sums, half kicks, drift, members
+  double broadphase = 0.0;      // body boxes and the broadphase back end (at rebuilds)
+  double neighbor_lists = 0.0;  // midphase, sphere pair lists, history carry-over (at rebuilds)
+  double contacts = 0.0;        // the contact law over every candidate pair
+  double output = 0.0;          // writers
+  long steps = 0;
+};
+
+// What a step derives and keeps between steps: the pose at the last neighbour rebuild, the
+// partition of the contact pass, the vector kernels' block tables, the stage timers.
+struct WorldWorkspace {
+  // Pose at the last neighbour rebuild; the orientations only once some body has a member
+  // centre off its COM (template_center_radius > 0), else empty.
+  std::vector<Vec3> rebuild_position;
+  std::vector<Quat> rebuild_orientation;
+  double built_skin = 0.0;
+  long rebuilds = 0;
+  // The partition of the contact pass (build_contact_partition()): range r takes the bodies
+  // [range_body[r], range_body[r + 1]) and the sphere and wall pairs from range_pair[r] and
+  // range_wall[r] whose (first) body is among them. Cross pairs (second body in a later
+  // range): cross_pair, grouped by range from cross_first[r], with whether they touch and
+  // their contact points (cross_touching, cross_point); those reaching into range r:
+  // cross_in[cross_in_first[r] ..), indices into cross_pair. Built for contact_ranges ranges
+  // (0: stale).
+  int contact_ranges = 0;
+  std::vector<int> range_body;
+  std::vector<long> range_pair, range_wall, cross_pair, cross_first, cross_in, cross_in_first;
+  std::vector<std::uint8_t> cross_touching;
+  std::vector<Vec3> cross_point;
+  // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table index when the vector
+  // kernel may take it (plain spheres, one material pair, a kernel law), else -1.
+  std::vector<int> pair_block_law;
+  std::vector<int> wall_block_law;  // the same for blocks of sphere-wall pairs
+  std::map<std::uint64_t, double> group_stiffness;  // body-pair damping: sum of sqrt(R* d) per group
+  StageTimes stage_times;
+};
+
+}  // namespace clumpdem

@@ -1,0 +1,422 @@
+// Stage: the contact pass (docs/method.md "Contact law", "Contact sub-models", "Multi-contact
+// damping"): the composed law of every candidate pair, by the vector kernels where they may take
+// a block and by the scalar path otherwise, and the force and torque sums per body in a fixed
+// order whatever the number of threads.
+#include "world/stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#ifdef CLUMPDEM_OPENMP
+#include <omp.h>
+#endif
+
+#include "../sphere_kernels.hpp"
+#include "clumpdem/contact_law.hpp"
+#include "contact/scalar.hpp"
+
+namespace clumpdem::stages {
+
+namespace {
+
+// The squared radius of the circle in which two spheres (radii r_i, r_j) overlapping by d
+// intersect: with the distance c = r_i + r_j - d, ((c^2 - (r_i - r_j)^2) ((r_i + r_j)^2 - c^2)) / (4 c^2).
+double sphere_cap_radius_sq(double r_i, double r_j, double d) {
+  const double c = r_i + r_j - d, diff = r_i - r_j, sum = r_i + r_j;
+  return c > 0.0 ? (c * c - diff * diff) * (sum * sum - c * c) / (4.0 * c * c) : r_i * r_i;
+}
+
+// A contact of member `local` of `body` at the surface point s (the point of its undeformed
+// surface on the contact normal) is buried when s lies inside another member k of the same
+// body by more than a relative 1e-6: |s - c_k| < r_k (1 - 1e-6). Only members that overlap
+// others in the template (precomputed lists) are checked; a plain sphere never is.
+bool buried(const WorldModel& model, const WorldState& state, int body, int local, const Vec3& s) {
+  const TemplateMidphase& mid = model.template_midphase[model.body_template[body]];
+  const int first = model.body_first_sphere[body];
+  for (int e = mid.overlap_first[local]; e < mid.overlap_first[local + 1]; ++e) {
+    const int k = first + mid.overlap[e];
+    if ((s - state.sphere_position[k]).norm() < model.sphere_radius[k] * (1.0 - 1e-6)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+// Hertz-Mindlin forces of every candidate pair, and their sums per body. Each range of bodies
+// (build_contact_partition(); one per thread) adds its pairs' forces and torques to its
+// bodies as it goes, every body's terms in ascending pair order (sphere pairs, then walls)
+// from its external load: the same sums, in the same order, whatever the number of threads.
+// A cross pair (second body in a later range) is evaluated first (the cross pairs shared out
+// among the threads), and its result is then added by both ranges at its place in their
+// order; every pair slot (history, force, touching flag) is written by one thread only.
+void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt) {
+  const double h = opt.h;
+  const int threads = opt.threads;
+  auto surface_velocity = [&](int body, const Vec3& p) {
+    return Vec3(state.contact_velocity[body] + state.contact_angular_velocity[body].cross(p - state.position[body]));
+  };
+  auto body_mass = [&](int body) { return 1.0 / model.body_inv_mass[body]; };
+
+  // Whether a JKR contact in tension (overlap <= 0) that touched at the last evaluation holds.
+  auto held_in_tension = [&](int mat_i, int mat_j, double overlap, double r_star) {
+    return law_touches(model.pair_law(mat_i, mat_j), overlap, r_star, true);
+  };
+  // Geometry of a sphere-sphere slot: overlap and unit normal from i to j; false when not
+  // touching or buried (the surface of i or of j there is inside its own clump). `before`:
+  // whether it touched at the last evaluation (a JKR contact is then held in tension).
+  auto sphere_contact = [&](std::uint64_t key, Vec3& n, double& overlap, bool before) {
+    const int i = key_first(key), j = key_second(key);
+    const Vec3 d = state.sphere_position[j] - state.sphere_position[i];
+    const double reach = model.sphere_radius[i] + model.sphere_radius[j];
+    const double dist_sq = d.squaredNorm();
+    const bool tension = model.jkr && before;
+    // Clearly apart; exact test below.
+    if (dist_sq > reach * reach * (1.0 + 1e-9) && !tension) return false;
+    const double dist = std::sqrt(dist_sq);
+    overlap = reach - dist;
+    if (!(overlap > 0.0) && !(tension && held_in_tension(model.sphere_material[i], model.sphere_material[j], overlap,
+                                                         model.sphere_radius[i] * model.sphere_radius[j] / reach)))
+      return false;
+    n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
+    if (!opt.filter_buried) return true;
+    const int a = model.sphere_body[i], b = model.sphere_body[j];
+    return !((!model.body_plain_sphere[a] &&
+              buried(model, state, a, i - model.body_first_sphere[a], state.sphere_position[i] + model.sphere_radius[i] * n)) ||
+             (!model.body_plain_sphere[b] &&
+              buried(model, state, b, j - model.body_first_sphere[b], state.sphere_position[j] - model.sphere_radius[j] * n)));
+  };
+  // Geometry of a sphere-wall slot: the overlap; false when not touching or buried.
+  auto wall_contact = [&](std::uint64_t key, double& overlap, bool before) {
+    const int s = key_first(key);
+    const Wall& wall = model.walls[key_second(key)];
+    overlap = model.sphere_radius[s] - (state.sphere_position[s] - wall.point).dot(wall.normal);
+    if (!(overlap > 0.0) &&
+        !(model.jkr && before && held_in_tension(model.sphere_material[s], wall.material, overlap, model.sphere_radius[s])))
+      return false;
+    const int body = model.sphere_body[s];
+    return !(opt.filter_buried && !model.body_plain_sphere[body] &&
+             buried(model, state, body, s - model.body_first_sphere[body], state.sphere_position[s] - model.sphere_radius[s] * wall.normal));
+  };
+  auto sphere_r_star = [&](std::uint64_t key) {
+    const double ri = model.sphere_radius[key_first(key)], rj = model.sphere_radius[key_second(key)];
+    return ri * rj / (ri + rj);
+  };
+  auto group_of_pair = [&](std::uint64_t key) {
+    return pair_key(model.sphere_body[key_first(key)], model.sphere_body[key_second(key)]);
+  };
+  auto group_of_wall = [&](std::uint64_t key) { return pair_key(model.sphere_body[key_first(key)], -1 - key_second(key)); };
+
+  // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as
+  // one contact of the summed normal stiffness, 2 zeta sqrt(m* sum S), shared in proportion to
+  // each sphere contact's stiffness: zeta_i = zeta sqrt(S_i / sum S). S_i ~ sqrt(R*_i d_i)
+  // (one material pair per group), summed in slot order (serial: deterministic).
+  work.group_stiffness.clear();
+  if (opt.body_pair_damping) {
+    Vec3 n;
+    double overlap;
+    for (std::uint64_t key : state.sphere_pairs.key)
+      if (sphere_contact(key, n, overlap, false))
+        work.group_stiffness[group_of_pair(key)] += std::sqrt(sphere_r_star(key) * overlap);
+    for (std::uint64_t key : state.wall_pairs.key)
+      if (wall_contact(key, overlap, false))
+        work.group_stiffness[group_of_wall(key)] += std::sqrt(model.sphere_radius[key_first(key)] * overlap);
+  }
+  auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
+    return opt.body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / work.group_stiffness.find(group)->second) : 1.0;
+  };
+
+  const int ranges = threads > 1 && model.n_bodies() >= kParallelMin ? threads : 1;
+  if (work.contact_ranges != ranges) build_contact_partition(model, state, work, ranges);
+
+  // Sphere-sphere: n from i to j, contact point c_i + (r_i - d/2) n; F on b (the j side).
+  PairList& sp = state.sphere_pairs;
+  // The slot of a pair that does not touch: touching flag and history reset.
+  auto apart = [](PairList& list, long k) {
+    if (!list.touching[k]) return;
+    list.touching[k] = 0;
+    list.xi[k].setZero();
+    if (list.extended) {
+      list.rolling[k].setZero();
+      list.twisting[k] = 0.0;
+    }
+  };
+  // The law (contact/law.hpp) on one contact by the scalar path: body a the i side (null
+  // for a wall), body b the j side, sphere radii r_i (0 for a wall) and r_j; the slot's
+  // history updated, its force (and in extended lists its couples and cohesive force) set.
+  auto scalar_law = [&](PairList& list, long k, const PairLaw& law, int a, int b, double r_i, double r_j,
+                        double overlap, const Vec3& n, const Vec3& p, double r_star, double m_star, double share) {
+    using namespace detail::scalar;
+    auto lanes = [](const Vec3& v) { return Soa{v[0], v[1], v[2]}; };
+    const Vec3 v = a >= 0 ? Vec3(surface_velocity(b, p) - surface_velocity(a, p)) : surface_velocity(b, p);
+    Contact c{};
+    c.overlap = overlap;
+    c.n = lanes(n);
+    c.v = lanes(v);
+    c.r_star = r_star;
+    c.m_star = m_star;
+    c.zeta_n = law.zeta_n * share;
+    c.zeta_t = law.zeta_t * share;
+    History hist{lanes(list.xi[k]), {}, 0.0};
+    if (law.extended) {
+      const Vec3 w_i = a >= 0 ? state.contact_angular_velocity[a] : Vec3::Zero();
+      c.w = lanes(state.contact_angular_velocity[b] - w_i);
+      // omega from the stored angular momenta, L(t + h/2) while stepping.
+      auto half_step = [&](int body) {
+        return model.body_isotropic[body]
+                   ? Vec3(state.angular_momentum[body] * model.body_inv_inertia[body])
+                   : angular_velocity_of(state.orientation[body], state.angular_momentum[body],
+                                         model.templates[model.body_template[body]]->principal_inertia());
+      };
+      c.w_half = lanes(half_step(b) - (a >= 0 ? half_step(a) : Vec3::Zero()));
+      c.inv_inertia_sum = model.body_max_inv_inertia(b) + (a >= 0 ? model.body_max_inv_inertia(a) : 0.0);
+      // I_r = 1 / sum 1/(I + m r^2) over the bodies (a wall adds nothing).
+      auto rolling_compliance = [&](int body, double r) {
+        return 1.0 / (1.0 / model.body_max_inv_inertia(body) + r * r / model.body_inv_mass[body]);
+      };
+      c.rolling_inertia = 1.0 / (rolling_compliance(b, r_j) + (a >= 0 ? rolling_compliance(a, r_i) : 0.0));
+      if (law.cohesion == CohesionModel::sjkr)
+        c.area = M_PI * (a >= 0 ? sphere_cap_radius_sq(r_i, r_j, overlap) : overlap * (2.0 * r_j - overlap));
+      hist.rolling = lanes(list.rolling[k]);
+      hist.twisting = list.twisting[k];
+    }
+    const Result r = Law::evaluate<true>(law, h, c, true, hist);
+    list.xi[k] = Vec3(hist.xi.x, hist.xi.y, hist.xi.z);
+    list.force[k] = Vec3(r.force.x, r.force.y, r.force.z);
+    list.touching[k] = 1;
+    if (list.extended) {
+      const Vec3 twisting(r.twisting_torque.x, r.twisting_torque.y, r.twisting_torque.z);
+      list.couple[k] = Vec3(r.rolling_torque.x, r.rolling_torque.y, r.rolling_torque.z) + twisting;
+      list.twisting_couple[k] = twisting;
+      list.cohesion[k] = r.cohesion_force;
+      list.rolling[k] = Vec3(hist.rolling.x, hist.rolling.y, hist.rolling.z);
+      list.twisting[k] = hist.twisting;
+    }
+  };
+  // Whether list slot k carries a couple (its law has rolling or twisting resistance).
+  auto has_couple = [&](const PairList& list, long k, bool wall) {
+    if (!list.extended) return false;
+    const int s = key_first(list.key[k]);
+    const int other = wall ? model.walls[key_second(list.key[k])].material : model.sphere_material[key_second(list.key[k])];
+    return model.pair_law(model.sphere_material[s], other).extended;
+  };
+
+  // The slot of pair k by the scalar path, and its contact point; false when it does not touch.
+  auto evaluate_pair = [&](long k, Vec3& p) {
+    Vec3 n;
+    double overlap;
+    const std::uint64_t key = sp.key[k];
+    if (!sphere_contact(key, n, overlap, sp.touching[k] != 0)) {
+      apart(sp, k);
+      return false;
+    }
+    const int i = key_first(key), j = key_second(key);
+    const int a = model.sphere_body[i], b = model.sphere_body[j];
+    p = state.sphere_position[i] + (model.sphere_radius[i] - 0.5 * overlap) * n;
+    const double m_star = 1.0 / (model.body_inv_mass[a] + model.body_inv_mass[b]);  // ma mb / (ma + mb)
+    const double r_star = sphere_r_star(key);
+    const double share = damping_share(group_of_pair(key), r_star, overlap);
+    scalar_law(sp, k, model.pair_law(model.sphere_material[i], model.sphere_material[j]), a, b, model.sphere_radius[i], model.sphere_radius[j],
+               overlap, n, p, r_star, m_star, share);
+    return true;
+  };
+  // Blocks of pairs between plain spheres of one material pair go through the vector kernel
+  // (the same arithmetic, bit for bit); with body-pair damping, whose share differs per pair,
+  // and elsewhere, pair by pair.
+  const bool kernels = opt.kernels && !opt.body_pair_damping;
+  constexpr int kb = detail::kKernelBlock;
+  // Kernel blocks in two passes per chunk of up to chunk_blocks blocks: the geometry of every
+  // candidate, then the law over the touching ones only, eight at a time, their results
+  // copied back and added to the bodies in pair order. A block of another material pair, or
+  // one for the scalar path, first finishes the touching pairs collected before it.
+  constexpr int chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
+  const detail::PairBlock arrays{nullptr,
+                                 state.sphere_position.empty() ? nullptr : state.sphere_position[0].data(),
+                                 model.sphere_radius.data(),
+                                 model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
+                                 model.body_inv_mass.data(),
+                                 state.contact_velocity.empty() ? nullptr : state.contact_velocity[0].data(),
+                                 state.contact_angular_velocity.empty() ? nullptr : state.contact_angular_velocity[0].data(),
+                                 sp.xi.empty() ? nullptr : sp.xi[0].data(),
+                                 nullptr};
+  PairList& wp = state.wall_pairs;
+  // Cross pairs first, in equal shares per thread (any thread may: each pair writes only its
+  // own slot, and no range touches a cross pair's slot afterwards), their results kept for
+  // both ranges; then (after the barrier of the first loop) the ranges. One parallel region.
+  const long n_cross = static_cast<long>(work.cross_pair.size());
+#ifdef CLUMPDEM_OPENMP
+#pragma omp parallel num_threads(ranges) if (ranges > 1)
+#endif
+  {
+#ifdef CLUMPDEM_OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+  for (int r = 0; r < ranges; ++r)
+    for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
+      work.cross_touching[e] = evaluate_pair(work.cross_pair[e], work.cross_point[e]);
+    }
+
+#ifdef CLUMPDEM_OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+  for (int r = 0; r < ranges; ++r) {
+    const int b_end = work.range_body[r + 1];
+    for (int b = work.range_body[r]; b < b_end && !state.forces_cleared; ++b) {
+      state.force[b] = state.external_loads ? state.external_force[b] : Vec3::Zero();
+      state.torque[b] = state.external_loads ? state.external_torque[b] : Vec3::Zero();
+    }
+    // Earlier ranges' cross pairs reaching into this one come first in its bodies' order.
+    for (long c = work.cross_in_first[r]; c < work.cross_in_first[r + 1]; ++c) {
+      const long e = work.cross_in[c];
+      if (!work.cross_touching[e]) continue;
+      const long k = work.cross_pair[e];
+      const int b = model.sphere_body[key_second(sp.key[k])];
+      state.force[b] += sp.force[k];
+      state.torque[b] += (work.cross_point[e] - state.position[b]).cross(sp.force[k]);
+      if (has_couple(sp, k, false)) state.torque[b] += sp.couple[k];
+    }
+    // The first body's terms of pair k (contact point p); the second's too unless it is a
+    // cross pair.
+    auto add_pair = [&](long k, int a, int b, const Vec3& p) {
+      const Vec3& f = sp.force[k];
+      const bool couple = has_couple(sp, k, false);
+      state.force[a] += -f;
+      state.torque[a] += (p - state.position[a]).cross(Vec3(-f));
+      if (couple) state.torque[a] -= sp.couple[k];
+      if (b < b_end) {
+        state.force[b] += f;
+        state.torque[b] += (p - state.position[b]).cross(f);
+        if (couple) state.torque[b] += sp.couple[k];
+      }
+    };
+    // This range's cross pairs come in ascending order: `cross` follows them.
+    long cross = work.cross_first[r];
+    auto cross_point = [&](long k) -> const Vec3& {
+      while (work.cross_pair[cross] < k) ++cross;
+      return work.cross_point[cross];
+    };
+    auto scalar_pair = [&](long k) {
+      const int a = model.sphere_body[key_first(sp.key[k])], b = model.sphere_body[key_second(sp.key[k])];
+      Vec3 p;
+      if (b >= b_end) {
+        if (sp.touching[k]) add_pair(k, a, b, cross_point(k));
+      } else if (evaluate_pair(k, p)) {
+        add_pair(k, a, b, p);
+      }
+    };
+    detail::TouchingPairs t;
+    int t_law = -1, t_blocks = 0;
+    auto finish = [&] {
+      const int n = t.n;
+      t_blocks = 0;
+      if (n == 0) return;
+      const int padded = (n + kb - 1) / kb * kb;
+      for (int e = n; e < padded; ++e) {
+        t.key[e] = t.key[n - 1];
+        t.pair[e] = t.pair[n - 1];
+      }
+      const PairLaw& law = model.pair_table[t_law];
+      for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, h, t, off);
+      for (int e = 0; e < n; ++e) {
+        const long k = t.pair[e];
+        const int a = model.sphere_body[key_first(sp.key[k])], b = model.sphere_body[key_second(sp.key[k])];
+        if (b >= b_end) {  // a cross pair: evaluated already; the kernel's result is discarded
+          add_pair(k, a, b, cross_point(k));
+          continue;
+        }
+        // The same sums as add_pair(), with the torques the kernel formed.
+        const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
+        sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
+        sp.force[k] = f;
+        state.force[a] += -f;
+        state.torque[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
+        state.force[b] += f;
+        state.torque[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
+      }
+      t.n = 0;
+    };
+    // Pairs [p0, p1): a scalar head up to the first whole block, whole blocks, a scalar tail.
+    const long p0 = work.range_pair[r], p1 = work.range_pair[r + 1];
+    long k = p0;
+    for (const long head = std::min(p1, (p0 + kb - 1) / kb * kb); k < head; ++k) scalar_pair(k);
+    for (; k + kb <= p1; k += kb) {
+      const int law = kernels ? work.pair_block_law[k / kb] : -1;
+      if (law < 0) {
+        finish();
+        for (long q = k; q < k + kb; ++q) scalar_pair(q);
+        continue;
+      }
+      if (law != t_law || t_blocks == chunk_blocks) {
+        finish();
+        t_law = law;
+      }
+      // A cross pair in the block is evaluated again here (its touching flag rewritten with
+      // the same value, the history of a pair that came apart already zero) and then skipped.
+      detail::PairBlock block = arrays;
+      block.key = &sp.key[k];
+      block.xi = sp.xi[k].data();
+      block.touching = &sp.touching[k];
+      detail::sphere_pair_geometry8(block, k, t);
+      ++t_blocks;
+    }
+    finish();
+    for (; k < p1; ++k) scalar_pair(k);
+
+    // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
+    // of plain spheres of one material pair through the vector kernel, as above.
+    auto scalar_wall = [&](long q) {
+      double overlap;
+      const std::uint64_t key = wp.key[q];
+      if (!wall_contact(key, overlap, wp.touching[q] != 0)) {
+        apart(wp, q);
+        return;
+      }
+      const int s = key_first(key);
+      const Wall& wall = model.walls[key_second(key)];
+      const int body = model.sphere_body[s];
+      const Vec3 p = state.sphere_position[s] - (model.sphere_radius[s] - 0.5 * overlap) * wall.normal;
+      const double share = damping_share(group_of_wall(key), model.sphere_radius[s], overlap);
+      scalar_law(wp, q, model.pair_law(model.sphere_material[s], wall.material), -1, body, 0.0, model.sphere_radius[s], overlap,
+                 wall.normal, p, model.sphere_radius[s], body_mass(body), share);
+      const Vec3& f = wp.force[q];
+      state.force[body] += f;
+      state.torque[body] += (p - state.position[body]).cross(f);
+      if (has_couple(wp, q, true)) state.torque[body] += wp.couple[q];
+    };
+    const long w0 = work.range_wall[r], w1 = work.range_wall[r + 1];
+    long q = w0;
+    for (const long head = std::min(w1, (w0 + kb - 1) / kb * kb); q < head; ++q) scalar_wall(q);
+    for (; q + kb <= w1; q += kb) {
+      const int law = kernels ? work.wall_block_law[q / kb] : -1;
+      if (law < 0) {
+        for (long e = q; e < q + kb; ++e) scalar_wall(e);
+        continue;
+      }
+      double torque[3 * kb], point[3 * kb];
+      const detail::WallBlock block{&wp.key[q],
+                                    state.sphere_position[0].data(),
+                                    model.sphere_radius.data(),
+                                    model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
+                                    model.body_inv_mass.data(),
+                                    state.contact_velocity[0].data(),
+                                    state.contact_angular_velocity[0].data(),
+                                    model.wall_data.data(),
+                                    wp.xi[q].data(),
+                                    wp.force[q].data(),
+                                    point,
+                                    &wp.touching[q],
+                                    torque};
+      const unsigned touching = detail::sphere_walls8(block, model.pair_table[law], h);
+      for (int e = 0; e < kb; ++e) {
+        if (!(touching & (1u << e))) continue;
+        const int body = model.sphere_body[key_first(wp.key[q + e])];
+        state.force[body] += wp.force[q + e];
+        state.torque[body] += Vec3(torque[e], torque[kb + e], torque[2 * kb + e]);
+      }
+    }
+    for (; q < w1; ++q) scalar_wall(q);
+  }
+  }  // the parallel region
+  state.forces_cleared = false;
+}
+
+}  // namespace clumpdem::stages

@@ -1,0 +1,270 @@
+// The scene: materials and interactions, walls, bodies, external loads, the broadphase; what an
+// edit makes stale (World::invalidate()); the interaction table compiled (check_scene()).
+#include <algorithm>
+#include <cmath>
+
+#include "clumpdem/contact_law.hpp"
+#include "clumpdem/error.hpp"
+#include "clumpdem/world.hpp"
+#include "../sphere_kernels.hpp"
+#include "world/stages.hpp"
+
+namespace clumpdem {
+
+using stages::any_bits;
+
+// What an edit of the scene makes stale, decided here only:
+//   interaction  the compiled table and its check, the neighbour lists (the kernels' blocks
+//                index the table's layout; the lists hold extended history as the table asks),
+//                the forces;
+//   wall, body   the same (which material pairs must have interactions, the lists, the
+//                kernels' wall and body tables);
+//   broadphase   the neighbour lists;
+//   load         the forces.
+void World::invalidate(Edit edit) {
+  if (edit == Edit::interaction || edit == Edit::wall || edit == Edit::body) scene_checked_ = false;
+  if (edit != Edit::load) neighbors_valid_ = false;
+  if (edit != Edit::broadphase) forces_valid_ = false;
+  // The step and skin writers see (prepare() sets them again before every run).
+  model_.dt = dt();
+  model_.skin = effective_skin();
+}
+
+int World::material_index(const Material& m) {
+  if (m.id == 0) fail("material was not made with Material::make");
+  for (std::size_t i = 0; i < model_.materials.size(); ++i)
+    if (model_.materials[i].id == m.id) return static_cast<int>(i);
+  model_.materials.push_back(m);
+  return static_cast<int>(model_.materials.size()) - 1;
+}
+
+void World::set_interaction(const Material& a, const Material& b, const Interaction& interaction) {
+  if (a.is_rigid() && b.is_rigid())
+    fail("materials '", a.name, "' and '", b.name, "' are both rigid: no contact between them can occur");
+  interaction.validate();
+  int ia = material_index(a), ib = material_index(b);
+  if (ia > ib) std::swap(ia, ib);
+  model_.interactions[{ia, ib}] = interaction;
+  invalidate(Edit::interaction);
+}
+
+int World::add_plane(const Vec3& point, const Vec3& normal, const Material& material) {
+  // A finite point and a non-zero finite normal.
+  if (!point.allFinite()) fail("plane point must be finite (got ", fmt(point), ")");
+  if (!normal.allFinite() || !(normal.norm() > 0.0))
+    fail("plane normal must be finite and non-zero (got ", fmt(normal), ")");
+  Wall w{point, normal / normal.norm(), 0};
+  // Every existing body must be on the inner side.
+  for (int s = 0; s < n_spheres(); ++s)
+    if ((state_.sphere_position[s] - w.point).dot(w.normal) <= 0.0)
+      fail("body ", model_.sphere_body[s], " (sphere centre ", fmt(state_.sphere_position[s]),
+           ") would lie outside the plane through ", fmt(point), " with inward normal ", fmt(w.normal));
+  w.material = material_index(material);
+  model_.walls.push_back(w);
+  invalidate(Edit::wall);
+  return static_cast<int>(model_.walls.size()) - 1;
+}
+
+int World::add_box(const Vec3& lower, const Vec3& upper, const Material& material) {
+  if (!lower.allFinite() || !upper.allFinite() || !(lower.array() < upper.array()).all())
+    fail("box needs finite corners with lower < upper on every axis (got ", fmt(lower), " and ", fmt(upper), ")");
+  // Validate all six planes against the bodies before adding any, so a failure changes nothing.
+  for (int s = 0; s < n_spheres(); ++s) {
+    const Vec3& c = state_.sphere_position[s];
+    if (!((c.array() > lower.array()).all() && (c.array() < upper.array()).all()))
+      fail("body ", model_.sphere_body[s], " (sphere centre ", fmt(c), ") would lie outside the box ", fmt(lower),
+           " - ", fmt(upper));
+  }
+  const int first = static_cast<int>(model_.walls.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    const Vec3 n = Vec3::Unit(axis);
+    add_plane(lower, n, material);
+    add_plane(upper, -n, material);
+  }
+  return first;
+}
+
+int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& orientation, const Vec3& velocity,
+                    const Vec3& angular_velocity) {
+  // Input: a template, finite state, a non-zero orientation quaternion.
+  if (!tmpl) fail("add_body needs a template");
+  if (!position.allFinite()) fail("body position must be finite (got ", fmt(position), ")");
+  if (!velocity.allFinite()) fail("body velocity must be finite (got ", fmt(velocity), ")");
+  if (!angular_velocity.allFinite()) fail("body angular velocity must be finite (got ", fmt(angular_velocity), ")");
+  if (!orientation.allFinite() || !(orientation.norm() > 0.0)) fail("body orientation must be a finite, non-zero quaternion");
+  const Quat q = orientation / orientation.norm();
+  const Mat3 r = quat_to_matrix(q);
+  const int body = n_bodies();
+
+  // Member spheres in the world; all must lie inside every wall, checked before anything changes.
+  std::vector<Vec3> centers;
+  for (const Vec3& c : tmpl->sphere_centers()) centers.push_back(position + r * c);
+  for (std::size_t k = 0; k < centers.size(); ++k)
+    for (std::size_t w = 0; w < model_.walls.size(); ++w)
+      if ((centers[k] - model_.walls[w].point).dot(model_.walls[w].normal) <= 0.0)
+        fail("body ", body, " at ", fmt(position), ": sphere ", k, " (centre ", fmt(centers[k]),
+             ") lies outside wall ", w, " (plane through ", fmt(model_.walls[w].point), " with inward normal ",
+             fmt(model_.walls[w].normal), ")");
+
+  // Template (shared by id) and its material.
+  int ti = -1;
+  for (std::size_t i = 0; i < model_.templates.size(); ++i)
+    if (model_.templates[i]->id() == tmpl->id()) ti = static_cast<int>(i);
+  if (ti < 0) {
+    const int mi = material_index(tmpl->material());
+    model_.templates.push_back(tmpl);
+    model_.template_material.push_back(mi);
+    // Midphase tree and the member overlap lists (a tree self-query without margin).
+    TemplateMidphase mid{SphereTree(tmpl->sphere_centers(), tmpl->sphere_radii()), {}, {}};
+    const int n = tmpl->n_spheres();
+    std::vector<std::pair<int, int>> self;
+    if (n > 1) mid.tree.query_pairs(mid.tree, Mat3::Identity(), Vec3::Zero(), 0.0, self);
+    std::sort(self.begin(), self.end());
+    mid.overlap_first.assign(n + 1, 0);
+    for (const auto& [i, k] : self)
+      if (i != k) {
+        mid.overlap.push_back(k);
+        ++mid.overlap_first[i + 1];
+      }
+    for (int i = 0; i < n; ++i) mid.overlap_first[i + 1] += mid.overlap_first[i];
+    model_.template_midphase.push_back(std::move(mid));
+    double center_radius = 0.0;
+    for (const Vec3& c : tmpl->sphere_centers()) center_radius = std::max(center_radius, c.norm());
+    model_.template_center_radius.push_back(center_radius);
+    ti = static_cast<int>(model_.templates.size()) - 1;
+  }
+
+  // Body state; L = R I~ R^T w.
+  model_.body_template.push_back(ti);
+  state_.position.push_back(position);
+  state_.orientation.push_back(q);
+  state_.velocity.push_back(velocity);
+  state_.angular_momentum.push_back(r * tmpl->principal_inertia().cwiseProduct(r.transpose() * angular_velocity));
+  body_angular_velocity();  // brings the derived w of the existing bodies up to date
+  state_.angular_velocity_cache.push_back(angular_velocity);
+  state_.force.push_back(Vec3::Zero());
+  state_.torque.push_back(Vec3::Zero());
+  if (!state_.external_force.empty()) {  // the external loads are stored (set_external_load())
+    state_.external_force.push_back(Vec3::Zero());
+    state_.external_torque.push_back(Vec3::Zero());
+  }
+  model_.body_first_sphere.push_back(n_spheres());
+  work_.rebuild_position.push_back(position);
+  state_.contact_velocity.push_back(velocity);
+  state_.contact_angular_velocity.push_back(angular_velocity);
+  const Vec3& inertia = tmpl->principal_inertia();
+  const double center_radius = model_.template_center_radius[ti];
+  model_.body_inv_mass.push_back(1.0 / tmpl->mass());
+  model_.body_inv_inertia.push_back(1.0 / inertia[0]);
+  model_.body_isotropic.push_back(inertia[0] == inertia[1] && inertia[1] == inertia[2]);
+  model_.body_plain_sphere.push_back(tmpl->n_spheres() == 1 && center_radius == 0.0);
+  // The orientations at the last rebuild are kept once a body has members off its COM (the
+  // only bodies whose displacement bound reads them).
+  if (!work_.rebuild_orientation.empty())
+    work_.rebuild_orientation.push_back(q);
+  else if (center_radius > 0.0)
+    work_.rebuild_orientation = state_.orientation;
+  for (std::size_t k = 0; k < centers.size(); ++k) {
+    state_.sphere_position.push_back(centers[k]);
+    model_.sphere_radius.push_back(tmpl->sphere_radii()[k]);
+    model_.sphere_body.push_back(body);
+    model_.sphere_material.push_back(model_.template_material[ti]);
+    model_.min_sphere_radius = std::min(model_.min_sphere_radius, tmpl->sphere_radii()[k]);
+  }
+  invalidate(Edit::body);
+  return body;
+}
+
+void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
+  if (body < 0 || body >= n_bodies()) fail("no body ", body, " (the world has ", n_bodies(), ")");
+  if (!force.allFinite() || !torque.allFinite()) fail("external force and torque must be finite");
+  // The loads are stored from the first one that is not +0 in every component on (until then
+  // every load is +0, as stored loads start out); the forces are evaluated again either way.
+  if (state_.external_force.empty() && !any_bits(force, torque)) {
+    invalidate(Edit::load);
+    return;
+  }
+  if (state_.external_force.empty()) {
+    state_.external_force.assign(n_bodies(), Vec3::Zero());
+    state_.external_torque.assign(n_bodies(), Vec3::Zero());
+  }
+  state_.external_force[body] = force;
+  state_.external_torque[body] = torque;
+  state_.external_loads = state_.external_loads || !force.isZero(0.0) || !torque.isZero(0.0);
+  invalidate(Edit::load);
+}
+
+void World::set_broadphase(std::unique_ptr<BroadPhase> broadphase) {
+  if (!broadphase) fail("set_broadphase needs a broadphase");
+  broadphase_ = std::move(broadphase);
+  invalidate(Edit::broadphase);
+}
+
+// Every material pair that can meet (body-body, body-wall) must have an interaction.
+void World::check_scene() {
+  const int nm = static_cast<int>(model_.materials.size());
+  model_.pair_table.assign(static_cast<std::size_t>(nm) * nm, PairLaw{});
+  model_.extended = model_.jkr = false;
+  model_.jkr_reach = 0.0;
+  double max_radius = 0.0;
+  for (const double r : model_.sphere_radius) max_radius = std::max(max_radius, r);
+  for (const auto& [key, it] : model_.interactions) {
+    const PairLaw law = compile_law(model_.materials[key.first], model_.materials[key.second], it);
+    model_.pair_table[key.first * nm + key.second] = law;
+    model_.pair_table[key.second * nm + key.first] = law;
+    model_.extended = model_.extended || law.extended;
+    if (law.cohesion == CohesionModel::jkr) {
+      // |d_c| grows with R*, which is at most the largest radius (a sphere on a wall).
+      model_.jkr = true;
+      model_.jkr_reach = std::max(model_.jkr_reach, -jkr_break_overlap(it.surface_energy, law.e_star, max_radius));
+    }
+  }
+  // The lists hold the history and outputs of the extended sub-models from the next rebuild.
+  if (state_.sphere_pairs.extended != model_.extended) neighbors_valid_ = false;
+  // The walls packed for the vector kernels; whether sphere s is body s throughout (every body
+  // a plain sphere); blocks of isotropic plain spheres for the body kernel (a one-sphere
+  // template may carry an anisotropic inertia of the user's: the general leapfrog, on the
+  // scalar path).
+  model_.wall_data.assign(8 * model_.walls.size(), 0.0);
+  for (std::size_t w = 0; w < model_.walls.size(); ++w)
+    for (int c = 0; c < 3; ++c) {
+      model_.wall_data[8 * w + c] = model_.walls[w].point[c];
+      model_.wall_data[8 * w + 3 + c] = model_.walls[w].normal[c];
+    }
+  model_.spheres_are_bodies = n_spheres() == n_bodies();
+  constexpr int kb = detail::kKernelBlock;
+  model_.plain_block.assign((n_bodies() + kb - 1) / kb, 0);
+  for (int k = 0; kb * (k + 1) <= n_bodies(); ++k) {
+    bool all = true;
+    for (int b = kb * k; b < kb * (k + 1) && all; ++b) all = model_.body_plain_sphere[b] && model_.body_isotropic[b];
+    model_.plain_block[k] = all;
+  }
+  std::vector<int> body_materials;
+  for (int b : model_.body_template) body_materials.push_back(model_.template_material[b]);
+  std::sort(body_materials.begin(), body_materials.end());
+  // A material meets itself only when at least two bodies are made of it (a clump's own
+  // spheres never interact).
+  std::vector<int> shared_materials;
+  for (std::size_t i = 1; i < body_materials.size(); ++i)
+    if (body_materials[i] == body_materials[i - 1]) shared_materials.push_back(body_materials[i]);
+  body_materials.erase(std::unique(body_materials.begin(), body_materials.end()), body_materials.end());
+  auto require = [&](int a, int b) {
+    if (!model_.pair_table[a * nm + b].set)
+      fail("no interaction set for materials '", model_.materials[a].name, "' and '", model_.materials[b].name,
+           "': call set_interaction for this pair");
+  };
+  for (std::size_t i = 0; i < body_materials.size(); ++i) {
+    if (std::count(shared_materials.begin(), shared_materials.end(), body_materials[i]) > 0)
+      require(body_materials[i], body_materials[i]);
+    for (std::size_t j = i + 1; j < body_materials.size(); ++j) require(body_materials[i], body_materials[j]);
+    for (const Wall& w : model_.walls) require(body_materials[i], w.material);
+  }
+  scene_checked_ = true;
+}
+
+double WorldModel::body_max_inv_inertia(int body) const {
+  if (body_isotropic[body]) return body_inv_inertia[body];
+  return 1.0 / templates[body_template[body]]->principal_inertia().minCoeff();
+}
+
+}  // namespace clumpdem
