@@ -445,12 +445,10 @@ TEST(SubModelRolling, EpsdTiltedPlaneHoldsBelowMuRRollsAbove) {
 // (here 0.3 M_m). k_r = I (5000 rad/s)^2, so Omega h = 0.01 and 0.005; the scheme's frequency
 // error is O((Omega h)^2) <= 1e-4. Frequency from the downward zero crossings of w_y over 4
 // periods: tolerance 1e-3.
-// The amplitude: the exact spring conserves it. The spring advanced with the predicted
-// end-of-step spin (M_k -= k_r w_r h, w_r = (L + T h) / I) has the step matrix determinant
-// 1 - (Omega h)^2 / 2, i.e. it loses (Omega h)^2 / 4 of the amplitude per step, pi Omega h / 2 per
-// period (1.6% at Omega h = 0.01): first order in h. Checked: no gain (1e-3), and no more loss
-// than that bound over the steps run (10% margin). A spring advanced with the half-step spin
-// (the drift's) would keep it to O((Omega h)^2) and pass 1e-3.
+// The amplitude: the exact spring conserves it, and so does the scheme: the spring is advanced
+// with the half-step spin (M_k -= k_r w_r h, w_r = L(t + h/2) / I), which makes spring and kick a
+// leapfrog (energy kept to O((Omega h)^2)). Tolerance 1e-3 both ways. (Advanced with the
+// predicted end-of-step spin it lost (Omega h)^2 / 4 of the amplitude per step: 6 % here.)
 TEST(SubModelRolling, EpsdRollingSpringFrequency) {
   const Glass b;
   const double mu_r = 0.2, omega = 5000.0, i = b.inertia(), k_r = i * omega * omega;
@@ -475,9 +473,7 @@ TEST(SubModelRolling, EpsdRollingSpringFrequency) {
     note(tag + "_relerr", omega_meas / omega - 1.0);
     note(tag + "_amplitude_relerr", max_late / w0 - 1.0);
     EXPECT_NEAR(omega_meas / omega, 1.0, 1e-3) << dt;
-    const double steps = t_end / dt, x = std::pow(omega * dt, 2);
-    EXPECT_LT(max_late / w0, 1.0 + 1e-3) << dt;
-    EXPECT_GT(max_late / w0, 1.0 - 1.1 * (1.0 - std::exp(-0.25 * x * steps))) << dt;
+    EXPECT_NEAR(max_late / w0, 1.0, 1e-3) << dt;
   }
 }
 
