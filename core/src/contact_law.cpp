@@ -40,7 +40,7 @@ ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
   c.zeta_n = in.zeta_n;
   c.zeta_t = in.zeta_t;
   History h{lanes(xi), {}, 0.0};
-  const Result r = Law::evaluate<false>(law, in.dt, c, true, h);
+  const Result r = Law::evaluate<Features::basic>(law, in.dt, c, true, h);
   xi = vec(h.xi);
   return ContactOutput{r.normal_force, vec(r.force), r.sliding};
 }
@@ -71,7 +71,7 @@ ContactResult evaluate_law(const PairLaw& law, const ContactKinematics& k, Conta
   c.inv_inertia_sum = k.inv_inertia_sum;
   c.rolling_inertia = k.rolling_inertia;
   History h{lanes(history.xi), lanes(history.rolling), history.twisting};
-  const Result r = Law::evaluate<true>(law, k.dt, c, true, h);
+  const Result r = Law::evaluate<Features::all>(law, k.dt, c, true, h);
   history = ContactHistory{vec(h.xi), vec(h.rolling), h.twisting};
   out.touching = true;
   out.normal_force = r.normal_force;

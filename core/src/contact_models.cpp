@@ -246,7 +246,8 @@ PairLaw compile_law(const Material& a, const Material& b, const Interaction& it)
   law.work_of_adhesion = 2.0 * it.surface_energy;
   law.extended = it.rolling_model != RollingModel::none || it.twisting_model != TwistingModel::none ||
                  it.cohesion_model != CohesionModel::none;
-  law.kernel = !law.extended && (it.normal_model == NormalModel::hertz || it.normal_stiffness > 0.0);
+  law.kernel = it.cohesion_model != CohesionModel::jkr &&
+               (it.normal_model == NormalModel::hertz || it.normal_stiffness > 0.0);
   law.set = true;
   return law;
 }

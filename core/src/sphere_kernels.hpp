@@ -49,6 +49,13 @@ struct PairBlock {
   const double* contact_angular_velocity;
   double* xi;
   std::uint8_t* touching;
+  // For laws with rolling, twisting or cohesion (PairLaw::extended), else unused: the bodies'
+  // angular momenta and 1 / I, and the epsd and marshall history (at the block, or whole for the
+  // law pass, as xi).
+  const double* angular_momentum = nullptr;
+  const double* inv_inertia = nullptr;
+  double* rolling = nullptr;
+  double* twisting = nullptr;
 };
 // kKernelBlock consecutive sphere-wall candidate pairs of plain spheres, all of one material
 // pair: as PairBlock, with the walls packed as 8 doubles each (point, normal, 2 unused).
@@ -66,6 +73,15 @@ struct WallBlock {
   double* point;   // out, 24 doubles: the contact point of each pair (x, y, z), not kept by the World
   std::uint8_t* touching;
   double* torque;  // out, 24 doubles: x, y, z runs of the torque on each pair's body (about its centre)
+  // For extended laws, as PairBlock's, all at the block: history in and out, and the couples on
+  // the sphere (rolling + twisting, and twisting alone) and the cohesive force out.
+  const double* angular_momentum = nullptr;
+  const double* inv_inertia = nullptr;
+  double* rolling = nullptr;
+  double* twisting = nullptr;
+  double* couple = nullptr;
+  double* twisting_couple = nullptr;
+  double* cohesion = nullptr;
 };
 // The instruction set the kernels run with here: "avx512", "avx2", or "" (none: the scalar
 // path only).
@@ -94,9 +110,13 @@ struct TouchingPairs {
   int n = 0;
   std::uint64_t key[kCapacity];
   std::int64_t pair[kCapacity];
-  // Outputs: force on j, contact point, new history, torques on i's and j's bodies.
+  // Outputs: force on j, contact point, new history, torques on i's and j's bodies; for
+  // extended laws also the new epsd and marshall history, the couples on j (rolling + twisting,
+  // twisting alone) and the cohesive force.
   double force[3][kCapacity], point[3][kCapacity], xi[3][kCapacity], torque_i[3][kCapacity],
       torque_j[3][kCapacity];
+  double rolling[3][kCapacity], couple[3][kCapacity], twisting_couple[3][kCapacity], twisting[kCapacity],
+      cohesion[kCapacity];
 };
 // Geometry of the block's pairs (PairBlock: key, sphere_position, sphere_radius, xi and
 // touching at the block; first: the block's first pair index): sets the touching flags,

@@ -35,6 +35,7 @@ struct Avx2 {
       if (b & (1u << k)) out[n++] = lanes[k];
   }
   static I lane_index(long first) { return _mm256_add_epi64(_mm256_set1_epi64x(first), _mm256_setr_epi64x(0, 1, 2, 3)); }
+  static V loadu(const double* p) { return _mm256_loadu_pd(p); }
   static V set1(double a) { return _mm256_set1_pd(a); }
   static V zero() { return _mm256_setzero_pd(); }
   static V add(V a, V b) { return _mm256_add_pd(a, b); }
@@ -152,6 +153,13 @@ unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) {
   hi.point += 12;
   hi.touching += 4;
   hi.torque = t[1];
+  if (law.extended) {
+    hi.rolling += 12;
+    hi.twisting += 4;
+    hi.couple += 12;
+    hi.twisting_couple += 12;
+    hi.cohesion += 4;
+  }
   const unsigned bits = K::walls(lo, law, dt) | (K::walls(hi, law, dt) << 4);
   for (int h = 0; h < 2; ++h)
     for (int c = 0; c < 3; ++c)
@@ -164,6 +172,8 @@ unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& ou
   hi.key += 4;
   hi.xi += 12;
   hi.touching += 4;
+  if (hi.rolling) hi.rolling += 12;
+  if (hi.twisting) hi.twisting += 4;
   return K::pair_geometry(b, first, out) | (K::pair_geometry(hi, first + 4, out) << 4);
 }
 

@@ -33,6 +33,7 @@ struct Avx512 {
   // The lanes of m, packed to the front, stored at dst (all W written: dst needs the room).
   static void compress_keys(void* dst, M m, I v) { _mm512_storeu_si512(dst, _mm512_maskz_compress_epi64(m, v)); }
   static I lane_index(long first) { return _mm512_add_epi64(_mm512_set1_epi64(first), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)); }
+  static V loadu(const double* p) { return _mm512_loadu_pd(p); }
   static V set1(double a) { return _mm512_set1_pd(a); }
   static V zero() { return _mm512_setzero_pd(); }
   static V add(V a, V b) { return _mm512_add_pd(a, b); }

@@ -78,12 +78,9 @@ struct Kernels : Lanes<S> {
     return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
   }
 
-  // The default contact law (contact/law.hpp, evaluate<false>: the same source as the scalar
-  // path's) on the W lanes: overlap, unit normal n (from i to j), relative velocity v, R*, m*;
-  // x (the history, as stored) is updated; returns the force on j. `touch`: the lanes that
-  // count (the sliding branch is taken only when one of them slides).
-  static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
-                     Soa& x) {
+  static constexpr double kPi = 3.14159265358979323846;
+  // The kinematics every law reads (the scalar path's ContactLanes for one contact).
+  static ContactLanes<S> base_contact(const PairLaw& law, V overlap, const Soa& n, const Soa& v, V r_star, V m_star) {
     ContactLanes<S> c;
     c.overlap = overlap;
     c.n = n;
@@ -92,9 +89,31 @@ struct Kernels : Lanes<S> {
     c.m_star = m_star;
     c.zeta_n = S::set1(law.zeta_n);
     c.zeta_t = S::set1(law.zeta_t);
+    return c;
+  }
+  // 1 / (I + m r^2) of a body from 1 / I and 1 / m (epsd's I_r).
+  static V rolling_compliance(V inv_inertia, V inv_mass, V r) {
+    const V one = S::set1(1.0);
+    return S::div(one, S::add(S::div(one, inv_inertia), S::div(S::mul(r, r), inv_mass)));
+  }
+  // world/contact_pass.cpp's sphere_cap_radius_sq(): the squared radius of the intersection circle.
+  static V cap_radius_sq(V ri, V rj, V d) {
+    const V c = S::sub(S::add(ri, rj), d), diff = S::sub(ri, rj), sum = S::add(ri, rj);
+    const V c2 = S::mul(c, c);
+    const V a2 = S::div(S::mul(S::sub(c2, S::mul(diff, diff)), S::sub(S::mul(sum, sum), c2)), S::mul(S::set1(4.0), c2));
+    return S::blend(S::gt(c, S::zero()), a2, S::mul(ri, ri));
+  }
+
+  // The default contact law (contact/law.hpp, Features::basic: the same source as the scalar
+  // path's) on the W lanes: overlap, unit normal n (from i to j), relative velocity v, R*, m*;
+  // x (the history, as stored) is updated; returns the force on j. `touch`: the lanes that
+  // count (the sliding branch is taken only when one of them slides).
+  static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
+                     Soa& x) {
+    ContactLanes<S> c = base_contact(law, overlap, n, v, r_star, m_star);
     HistoryLanes<S> h;
     h.xi = x;
-    const ResultLanes<S> r = ContactLaw<S>::template evaluate<false>(law, dt, c, touch, h);
+    const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, touch, h);
     x = h.xi;
     return r.force;
   }
@@ -183,7 +202,13 @@ struct Kernels : Lanes<S> {
     if (apart != 0)
       for (int k = 0; k < W; ++k)
         if (apart & (1u << k))
-          for (int c = 0; c < 3; ++c) p.xi[3 * k + c] = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            p.xi[3 * k + c] = 0.0;
+            if (p.rolling) p.rolling[3 * k + c] = 0.0;
+          }
+    if (apart != 0 && p.twisting)
+      for (int k = 0; k < W; ++k)
+        if (apart & (1u << k)) p.twisting[k] = 0.0;
     flags = bit_bytes(bits);
     std::memcpy(p.touching, &flags, W);
     if (bits == 0) return 0;
@@ -220,12 +245,36 @@ struct Kernels : Lanes<S> {
     const Soa v = sub(vb, va);
     Soa x = gather3(p.xi, pair);
     const M all = S::gt(one, zero);
-    const Soa force = contact(law, dt, overlap, n, v, r_star, m_star, all, x);
     auto put = [&](double (&col)[3][TouchingPairs::kCapacity], const Soa& a) {
       S::store(col[0] + off, a.x);
       S::store(col[1] + off, a.y);
       S::store(col[2] + off, a.z);
     };
+    Soa force;
+    if (!law.extended) {
+      force = contact(law, dt, overlap, n, v, r_star, m_star, all, x);
+    } else {
+      // The terms of the rolling, twisting and cohesion sub-models, as the scalar path forms
+      // them (world/contact_pass.cpp's scalar_law()).
+      ContactLanes<S> c = base_contact(law, overlap, n, v, r_star, m_star);
+      c.w = sub(gather3(p.contact_angular_velocity, bb), gather3(p.contact_angular_velocity, ba));
+      const V ii_a = S::gather(p.inv_inertia, ba), ii_b = S::gather(p.inv_inertia, bb);
+      c.w_half = sub(scale(ii_b, gather3(p.angular_momentum, bb)), scale(ii_a, gather3(p.angular_momentum, ba)));
+      c.inv_inertia_sum = S::add(ii_b, ii_a);
+      const V comp_b = rolling_compliance(ii_b, S::gather(p.inv_mass, bb), rj);
+      const V comp_a = rolling_compliance(ii_a, S::gather(p.inv_mass, ba), ri);
+      c.rolling_inertia = S::div(one, S::add(comp_b, comp_a));
+      c.area = law.cohesion == CohesionModel::sjkr ? S::mul(S::set1(kPi), cap_radius_sq(ri, rj, overlap)) : zero;
+      HistoryLanes<S> h{x, gather3(p.rolling, pair), S::gather(p.twisting, pair)};
+      const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::lanes>(law, dt, c, all, h);
+      x = h.xi;
+      force = r.force;
+      put(t.rolling, h.rolling);
+      S::store(t.twisting + off, h.twisting);
+      put(t.couple, add(r.rolling_torque, r.twisting_torque));
+      put(t.twisting_couple, r.twisting_torque);
+      S::store(t.cohesion + off, r.cohesion_force);
+    }
     put(t.force, force);
     put(t.point, point);
     put(t.xi, x);
@@ -251,6 +300,10 @@ struct Kernels : Lanes<S> {
     const Soa none{zero, zero, zero};
     if (bits == 0) {
       S::store3(p.xi, S::untranspose(none));
+      if (law.extended) {
+        S::store3(p.rolling, S::untranspose(none));
+        S::store(p.twisting, zero);
+      }
       return 0;
     }
     const Soa point = sub(xs, scale(S::sub(rs, S::mul(S::set1(0.5), overlap)), n));
@@ -259,7 +312,30 @@ struct Kernels : Lanes<S> {
     const Soa arm = sub(point, xs);
     const Soa v = add(gather3(p.contact_velocity, body), cross(gather3(p.contact_angular_velocity, body), arm));
     Soa x = S::transpose(S::load3(p.xi));
-    const Soa force = contact(law, dt, overlap, n, v, rs, m_star, touch, x);
+    Soa force;
+    if (!law.extended) {
+      force = contact(law, dt, overlap, n, v, rs, m_star, touch, x);
+    } else {
+      // As pair_law(); the wall is the i side and does not move.
+      ContactLanes<S> c = base_contact(law, overlap, n, v, rs, m_star);
+      c.w = gather3(p.contact_angular_velocity, body);
+      const V ii = S::gather(p.inv_inertia, body);
+      c.w_half = scale(ii, gather3(p.angular_momentum, body));
+      c.inv_inertia_sum = ii;
+      c.rolling_inertia = S::div(one, rolling_compliance(ii, S::gather(p.inv_mass, body), rs));
+      c.area = law.cohesion == CohesionModel::sjkr
+                   ? S::mul(S::set1(kPi), S::mul(overlap, S::sub(S::mul(S::set1(2.0), rs), overlap)))
+                   : zero;
+      HistoryLanes<S> h{x, S::transpose(S::load3(p.rolling)), S::loadu(p.twisting)};
+      const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::lanes>(law, dt, c, touch, h);
+      x = h.xi;
+      force = r.force;
+      S::store3(p.rolling, S::untranspose(select(touch, h.rolling, none)));
+      S::store(p.twisting, S::blend(touch, h.twisting, zero));
+      S::store3(p.couple, S::untranspose(add(r.rolling_torque, r.twisting_torque)));
+      S::store3(p.twisting_couple, S::untranspose(r.twisting_torque));
+      S::store(p.cohesion, r.cohesion_force);
+    }
     S::store3(p.xi, S::untranspose(select(touch, x, none)));
     S::store3(p.force, S::untranspose(force));
     S::store3(p.point, S::untranspose(point));

@@ -199,6 +199,52 @@ TEST(VectorKernels, MatchScalarBitForBit) {
   }
 }
 
+// Laws with rolling and twisting resistance and cohesion go through the vector kernels too (the
+// same source, contact/law.hpp, for four or eight lanes): the scene of MatchScalarBitForBit with
+// epsd + marshall + sjkr between grains and cdt + dmt on the walls, and again with hooke +
+// linear + epsd with a dashpot between grains; kernels on and off agree bit for bit, with 1
+// and 2 threads, and the sub-models act (couples and cohesive forces reported).
+TEST(VectorKernels, ExtendedLawsMatchScalar) {
+  if (!World::has_vector_kernels()) GTEST_SKIP() << "no AVX2 or AVX-512 on this processor";
+  SceneMaterials m;
+  auto ball = Template::sphere(1e-3, m.grain);
+  auto dimer = two_sphere_clump(m);
+  auto small = Template::sphere(0.7e-3, m.grain);
+  Interaction grains = Interaction::from_restitution(0.5, 0.5);
+  grains.set_model("rolling", "epsd").set("rolling_friction", 0.2);
+  grains.set_model("twisting", "marshall").set_model("cohesion", "sjkr").set("cohesion_energy_density", 2e4);
+  Interaction walls = Interaction::from_restitution(0.5, 0.5);
+  walls.set_model("rolling", "cdt").set("rolling_friction", 0.1).set_model("cohesion", "dmt").set("surface_energy", 0.02);
+  Interaction linear = Interaction::from_restitution(0.4, 0.3);
+  linear.set_model("normal", "hooke").set("normal_stiffness", 2e3).set_model("tangential", "linear");
+  linear.set_model("rolling", "epsd").set("rolling_friction", 0.1).set("rolling_damping", 0.3);
+  for (const Interaction& between : {grains, linear})
+    for (int threads : {1, 2}) {
+      if (threads > 1 && !World::has_openmp()) continue;
+      auto scalar = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
+      auto vector = lattice(m, ball, 13, 9, 2.2e-3, 0.01, threads, false, dimer, 37, 5, small, 3);
+      for (World* w : {scalar.get(), vector.get()}) {
+        w->set_interaction(m.grain, m.grain, between);
+        w->set_interaction(m.grain, m.wall, walls);
+      }
+      scalar->vector_kernels = false;
+      for (int k = 0; k < 4; ++k) {
+        scalar->step(1000);
+        vector->step(1000);
+      }
+      const auto contacts = vector->contacts();
+      std::size_t rolling = 0, cohesive = 0;
+      for (const ContactRecord& c : contacts) {
+        rolling += c.rolling_torque.squaredNorm() > 0.0;
+        cohesive += c.cohesion_force < 0.0;
+      }
+      EXPECT_GT(contacts.size(), 200u);
+      EXPECT_GT(rolling, 100u);
+      EXPECT_GT(cohesive, 100u);
+      expect_identical(*scalar, *vector);
+    }
+}
+
 // A material first met in a set_interaction() call between steps changes the layout of the
 // material-pair table that the kernels' pair blocks index; the kernels must then use the new
 // layout. Layers of spheres of two materials settle; a third material is introduced mid-run (and a

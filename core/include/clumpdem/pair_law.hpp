@@ -34,9 +34,9 @@ struct PairLaw {
   double cohesion_energy_density = 0.0;  // sjkr k_c, J/m^3
   double work_of_adhesion = 0.0;         // jkr, dmt: w = 2 gamma, J/m^2
   bool set = false;                      // an interaction was given for this pair
-  // Whether the vector kernels may take it: Hertz or Hooke with a given stiffness, Mindlin or
-  // linear, and no rolling, twisting or cohesion (those pairs take the scalar path, the same
-  // source instantiated for one lane).
+  // Whether the vector kernels may take it (the same source, contact/law.hpp, instantiated for
+  // four or eight lanes): every law but JKR and Hooke from a characteristic velocity, which take
+  // the scalar path (a cube root or a power per contact).
   bool kernel = false;
   // Whether contacts need the rolling / twisting history, the relative angular velocity.
   bool extended = false;

@@ -15,9 +15,12 @@
 // One file per sub-model (contact/<kind>_<name>.hpp), a row in the registration table
 // (contact_models.cpp), and its case in evaluate() below.
 //
-// Only the default sub-models and Hooke with a given stiffness (PairLaw::kernel) are taken by
-// the vector kernels, which instantiate evaluate<false>; evaluate<true> (the scalar path) has
-// all of them.
+// Which sub-models an instantiation compiles (Features): `basic` the default ones and Hooke with
+// a given stiffness (the vector kernels' path for such laws, and the scalar path's wrapper
+// evaluate_contact()); `lanes` also rolling, twisting, sjkr and dmt (the vector kernels' path
+// for those laws); `all` also JKR and Hooke from a characteristic velocity, which need a cube
+// root or a power per contact (the scalar path). PairLaw::kernel says which laws the kernels
+// may take.
 //
 // Included inside a namespace and includes nothing (the kernel files are compiled for wider
 // instruction sets than the rest of the program and must share no inline function with it);
@@ -35,7 +38,7 @@ struct ContactLanes {
   Soa v;         // velocity of j's surface relative to i's at the contact point, m/s
   V r_star, m_star;
   V zeta_n, zeta_t;  // the damping ratios (the law's, or shared out by body-pair damping)
-  // Read only by the sub-models that need them (evaluate<true>):
+  // Read only by the sub-models that need them (not by Features::basic):
   Soa w;             // omega_j - omega_i, rad/s (at the time of the contact velocities)
   // The same from the angular momenta at the half step, L(t - h/2) (what the next kick adds to):
   // cdt's direction and limit and epsd's spring increment read it (leapfrog: the couple that
@@ -88,6 +91,8 @@ struct NormalTerms {
 #include "contact/rolling_epsd.hpp"
 #include "contact/twisting_marshall.hpp"
 
+enum class Features { basic, lanes, all };
+
 template <class S>
 struct ContactLaw {
   using V = typename S::V;
@@ -97,7 +102,7 @@ struct ContactLaw {
 
   // One evaluation: the force and couples at this contact, the history `h` updated. `touch`:
   // the lanes that count (the sliding branch is taken only when one of them slides).
-  template <bool Extended>
+  template <Features F>
   static ResultLanes<S> evaluate(const PairLaw& law, double dt, const ContactLanes<S>& c, M touch,
                                  HistoryLanes<S>& h) {
     const V zero = S::zero();
@@ -106,8 +111,8 @@ struct ContactLaw {
     if (law.normal == NormalModel::hertz)
       NormalHertz<S>::apply(law, c, t);
     else
-      NormalHooke<S>::template apply<Extended>(law, c, t);
-    if constexpr (Extended)
+      NormalHooke<S>::template apply<F == Features::all>(law, c, t);
+    if constexpr (F == Features::all)
       if (law.cohesion == CohesionModel::jkr) CohesionJkr<S>::elastic(law, c, t);
     // Damping: F_n = F_e - 2 zeta_n sqrt(m* S_n) v_n, clamped at 0 on request.
     const V vn = L::dot(c.v, c.n);
@@ -117,11 +122,12 @@ struct ContactLaw {
     t.coh = zero;
     t.load = S::abs(t.fn);
     // Cohesion: its part of the normal force, and the load of the friction limits.
-    if constexpr (Extended) {
+    if constexpr (F != Features::basic) {
       if (law.cohesion == CohesionModel::sjkr) CohesionSjkr<S>::apply(law, c, t);
-      if (law.cohesion == CohesionModel::jkr) CohesionJkr<S>::apply(law, c, t);
       if (law.cohesion == CohesionModel::dmt) CohesionDmt<S>::apply(law, c, t);
     }
+    if constexpr (F == Features::all)
+      if (law.cohesion == CohesionModel::jkr) CohesionJkr<S>::apply(law, c, t);
     // Tangential: history spring and dashpot, the Coulomb cap.
     ResultLanes<S> r;
     const Soa ft = TangentialSpring<S>::apply(law, dt, c, vn, touch, t, h.xi, r.sliding);
@@ -130,7 +136,7 @@ struct ContactLaw {
     r.cohesion_force = t.coh;
     r.rolling_torque = L::zeros();
     r.twisting_torque = L::zeros();
-    if constexpr (Extended) {
+    if constexpr (F != Features::basic) {
       if (law.rolling == RollingModel::cdt) r.rolling_torque = RollingCdt<S>::apply(law, dt, c, t);
       if (law.rolling == RollingModel::epsd) r.rolling_torque = RollingEpsd<S>::apply(law, dt, c, t, h.rolling);
       if (law.twisting == TwistingModel::marshall)

@@ -6,10 +6,10 @@
 
 template <class S>
 struct NormalHooke {
-  template <bool Extended>
+  template <bool PerContact>
   static void apply(const PairLaw& law, const ContactLanes<S>& c, NormalTerms<S>& t) {
     t.a = S::sqrt(S::mul(c.r_star, c.overlap));
-    if constexpr (Extended) {
+    if constexpr (PerContact) {
       if (!(law.normal_stiffness > 0.0)) {
         const typename S::V root_r = S::sqrt(c.r_star);
         const typename S::V ratio = S::div(S::mul(S::set1(15.0 * law.characteristic_velocity * law.characteristic_velocity), c.m_star),

@@ -179,7 +179,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       hist.rolling = lanes(list.rolling[k]);
       hist.twisting = list.twisting[k];
     }
-    const Result r = Law::evaluate<true>(law, h, c, true, hist);
+    const Result r = Law::evaluate<Features::all>(law, h, c, true, hist);
     list.xi[k] = Vec3(hist.xi.x, hist.xi.y, hist.xi.z);
     list.force[k] = Vec3(r.force.x, r.force.y, r.force.z);
     list.touching[k] = 1;
@@ -229,7 +229,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   // copied back and added to the bodies in pair order. A block of another material pair, or
   // one for the scalar path, first finishes the touching pairs collected before it.
   constexpr int chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
-  const detail::PairBlock arrays{nullptr,
+  detail::PairBlock arrays{nullptr,
                                  state.sphere_position.empty() ? nullptr : state.sphere_position[0].data(),
                                  model.sphere_radius.data(),
                                  model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
@@ -238,6 +238,12 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
                                  state.contact_angular_velocity.empty() ? nullptr : state.contact_angular_velocity[0].data(),
                                  sp.xi.empty() ? nullptr : sp.xi[0].data(),
                                  nullptr};
+  if (sp.extended && !sp.rolling.empty()) {  // the history of the rolling and twisting sub-models
+    arrays.angular_momentum = state.angular_momentum[0].data();
+    arrays.inv_inertia = model.body_inv_inertia.data();
+    arrays.rolling = sp.rolling[0].data();
+    arrays.twisting = sp.twisting.data();
+  }
   PairList& wp = state.wall_pairs;
   // Cross pairs first, in equal shares per thread (any thread may: each pair writes only its
   // own slot, and no range touches a cross pair's slot afterwards), their results kept for
@@ -329,8 +335,18 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         sp.force[k] = f;
         state.force[a] += -f;
         state.torque[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
+        if (law.extended) {
+          const Vec3 couple(t.couple[0][e], t.couple[1][e], t.couple[2][e]);
+          sp.rolling[k] = Vec3(t.rolling[0][e], t.rolling[1][e], t.rolling[2][e]);
+          sp.twisting[k] = t.twisting[e];
+          sp.couple[k] = couple;
+          sp.twisting_couple[k] = Vec3(t.twisting_couple[0][e], t.twisting_couple[1][e], t.twisting_couple[2][e]);
+          sp.cohesion[k] = t.cohesion[e];
+          state.torque[a] -= couple;
+        }
         state.force[b] += f;
         state.torque[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
+        if (law.extended) state.torque[b] += sp.couple[k];
       }
       t.n = 0;
     };
@@ -355,6 +371,10 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       block.key = &sp.key[k];
       block.xi = sp.xi[k].data();
       block.touching = &sp.touching[k];
+      if (arrays.rolling) {
+        block.rolling = sp.rolling[k].data();
+        block.twisting = &sp.twisting[k];
+      }
       detail::sphere_pair_geometry8(block, k, t);
       ++t_blocks;
     }
@@ -392,7 +412,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         continue;
       }
       double torque[3 * kb], point[3 * kb];
-      const detail::WallBlock block{&wp.key[q],
+      detail::WallBlock block{&wp.key[q],
                                     state.sphere_position[0].data(),
                                     model.sphere_radius.data(),
                                     model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
@@ -405,12 +425,23 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
                                     point,
                                     &wp.touching[q],
                                     torque};
-      const unsigned touching = detail::sphere_walls8(block, model.pair_table[law], h);
+      const PairLaw& wall_law = model.pair_table[law];
+      if (wall_law.extended) {
+        block.angular_momentum = state.angular_momentum[0].data();
+        block.inv_inertia = model.body_inv_inertia.data();
+        block.rolling = wp.rolling[q].data();
+        block.twisting = &wp.twisting[q];
+        block.couple = wp.couple[q].data();
+        block.twisting_couple = wp.twisting_couple[q].data();
+        block.cohesion = &wp.cohesion[q];
+      }
+      const unsigned touching = detail::sphere_walls8(block, wall_law, h);
       for (int e = 0; e < kb; ++e) {
         if (!(touching & (1u << e))) continue;
         const int body = model.sphere_body[key_first(wp.key[q + e])];
         state.force[body] += wp.force[q + e];
         state.torque[body] += Vec3(torque[e], torque[kb + e], torque[2 * kb + e]);
+        if (wall_law.extended) state.torque[body] += wp.couple[q + e];
       }
     }
     for (; q < w1; ++q) scalar_wall(q);
