@@ -44,6 +44,13 @@ endif()
 if(CLUMPDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The C++ sources are formatted with the root .clang-format (tools/format.sh); checked where
+  # clang-format is installed (Debian's clang-format; not needed to build or test otherwise).
+  find_program(CLUMPDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
+  if(CLUMPDEM_CLANG_FORMAT)
+    add_test(NAME Format.ClangFormat COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/format.sh --check)
+    set_tests_properties(Format.ClangFormat PROPERTIES ENVIRONMENT "CLANG_FORMAT=${CLUMPDEM_CLANG_FORMAT}")
+  endif()
 endif()
 
 # Installation: headers, libraries and a CMake package (find_package(clumpdem)).

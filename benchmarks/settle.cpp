@@ -57,17 +57,25 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const long value = std::strtol(argv[i + 1], nullptr, 10);
-    if (key == "--nx") nx = static_cast<int>(value);
-    else if (key == "--nz") nz = static_cast<int>(value);
-    else if (key == "--steps") steps = value;
-    else if (key == "--threads") threads = static_cast<int>(value);
-    else if (key == "--vector") vector = static_cast<int>(value);
-    else if (key == "--skin") skin = std::strtod(argv[i + 1], nullptr);
-    else if (key == "--rolling-model") rolling_model = argv[i + 1];
+    if (key == "--nx")
+      nx = static_cast<int>(value);
+    else if (key == "--nz")
+      nz = static_cast<int>(value);
+    else if (key == "--steps")
+      steps = value;
+    else if (key == "--threads")
+      threads = static_cast<int>(value);
+    else if (key == "--vector")
+      vector = static_cast<int>(value);
+    else if (key == "--skin")
+      skin = std::strtod(argv[i + 1], nullptr);
+    else if (key == "--rolling-model")
+      rolling_model = argv[i + 1];
     else if (key == "--rolling-friction") {
       rolling_friction = std::strtod(argv[i + 1], nullptr);
       if (!(rolling_friction >= 0.0)) return usage_error();
-    } else return usage_error();
+    } else
+      return usage_error();
   }
   if (nx < 1 || nz < 1 || steps < 0 || threads < 1 || !(skin > 0.0) || (argc % 2) != 0) return usage_error();
   if (rolling_model != "none" && rolling_model != "cdt" && rolling_model != "epsd") return usage_error();
@@ -108,8 +116,7 @@ int main(int argc, char** argv) {
       for (int j = 0; j < nx; ++j)
         for (int i = 0; i < nx; ++i) {
           const Vec3 v(perturbation(rng), perturbation(rng), perturbation(rng));
-          world.add_body(body, Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing),
-                         quat_identity(), v);
+          world.add_body(body, Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing), quat_identity(), v);
         }
     world.set_dt(5e-6);
     world.skin = skin;
@@ -136,15 +143,16 @@ int main(int argc, char** argv) {
     if (clumps) std::printf(" clump_steps_per_s=%.4g", world.n_bodies() * static_cast<double>(steps) / loop);
     std::printf("\npeak_rss_bytes=%ld per_sphere=%.0f world_per_sphere=%.0f\n", rss, static_cast<double>(rss) / n,
                 static_cast<double>(rss - rss0) / n);
-    std::printf("contacts_per_sphere=%.3f neighbor_rebuilds=%ld ke=%.4g J candidates_per_sphere=%.3f "
-                "wall_candidates_per_sphere=%.3f\n",
-                2.0 * between / n, world.neighbor_rebuilds(), world.kinetic_energy(),
-                static_cast<double>(world.sphere_pair_candidates()) / n,
-                static_cast<double>(world.wall_pair_candidates()) / n);
+    std::printf(
+        "contacts_per_sphere=%.3f neighbor_rebuilds=%ld ke=%.4g J candidates_per_sphere=%.3f "
+        "wall_candidates_per_sphere=%.3f\n",
+        2.0 * between / n, world.neighbor_rebuilds(), world.kinetic_energy(),
+        static_cast<double>(world.sphere_pair_candidates()) / n, static_cast<double>(world.wall_pair_candidates()) / n);
     const World::StageTimes& st = world.stage_times();
-    std::printf("stage_bodies_s=%.3f stage_broadphase_s=%.3f stage_neighbor_lists_s=%.3f stage_contacts_s=%.3f "
-                "stage_output_s=%.3f\n",
-                st.bodies, st.broadphase, st.neighbor_lists, st.contacts, st.output);
+    std::printf(
+        "stage_bodies_s=%.3f stage_broadphase_s=%.3f stage_neighbor_lists_s=%.3f stage_contacts_s=%.3f "
+        "stage_output_s=%.3f\n",
+        st.bodies, st.broadphase, st.neighbor_lists, st.contacts, st.output);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "clumpdem_settle: %s\n", e.what());
     return 1;

@@ -57,39 +57,105 @@ const std::vector<ContactParameter>& contact_parameters() {
 
 const std::vector<ContactSubModel>& contact_sub_models() {
   static const std::vector<ContactSubModel> table{
-      {"normal", "hertz", static_cast<int>(NormalModel::hertz), "F_e = 4/3 E* sqrt(R*) d^1.5, S_n = 2 E* sqrt(R* d)",
-       "Hertz 1882; Johnson 1985", 0, {}, {}},
-      {"normal", "hooke", static_cast<int>(NormalModel::hooke), "linear spring F_e = k_n d",
-       "LIGGGHTS hooke", 0, {"normal_stiffness", "characteristic_velocity"}, {"normal_stiffness", "characteristic_velocity"}},
-      {"damping", "restitution", 0, "F_d = -2 zeta_n sqrt(m* S_n) v_n, zeta_n from e (exact for hertz and hooke)",
-       "Tsuji et al. 1992; Antypov & Elliott 2011", 0, {"restitution", "tangential_damping_ratio"}, {"restitution"}},
-      {"damping", "ratio", 1, "F_d = -2 zeta_n sqrt(m* S_n) v_n with zeta_n given", "", 0,
-       {"damping_ratio", "tangential_damping_ratio"}, {}},
-      {"tangential", "mindlin", static_cast<int>(TangentialModel::mindlin),
-       "history spring S_t = 8 G* a and dashpot, capped at mu N", "Mindlin 1949; Cundall & Strack 1979", 3,
-       {"friction"}, {}},
-      {"tangential", "linear", static_cast<int>(TangentialModel::linear),
-       "history spring S_t = k_t and dashpot, capped at mu N", "Cundall & Strack 1979", 3,
-       {"friction", "tangential_stiffness"}, {}},
+      {"normal",
+       "hertz",
+       static_cast<int>(NormalModel::hertz),
+       "F_e = 4/3 E* sqrt(R*) d^1.5, S_n = 2 E* sqrt(R* d)",
+       "Hertz 1882; Johnson 1985",
+       0,
+       {},
+       {}},
+      {"normal",
+       "hooke",
+       static_cast<int>(NormalModel::hooke),
+       "linear spring F_e = k_n d",
+       "LIGGGHTS hooke",
+       0,
+       {"normal_stiffness", "characteristic_velocity"},
+       {"normal_stiffness", "characteristic_velocity"}},
+      {"damping",
+       "restitution",
+       0,
+       "F_d = -2 zeta_n sqrt(m* S_n) v_n, zeta_n from e (exact for hertz and hooke)",
+       "Tsuji et al. 1992; Antypov & Elliott 2011",
+       0,
+       {"restitution", "tangential_damping_ratio"},
+       {"restitution"}},
+      {"damping",
+       "ratio",
+       1,
+       "F_d = -2 zeta_n sqrt(m* S_n) v_n with zeta_n given",
+       "",
+       0,
+       {"damping_ratio", "tangential_damping_ratio"},
+       {}},
+      {"tangential",
+       "mindlin",
+       static_cast<int>(TangentialModel::mindlin),
+       "history spring S_t = 8 G* a and dashpot, capped at mu N",
+       "Mindlin 1949; Cundall & Strack 1979",
+       3,
+       {"friction"},
+       {}},
+      {"tangential",
+       "linear",
+       static_cast<int>(TangentialModel::linear),
+       "history spring S_t = k_t and dashpot, capped at mu N",
+       "Cundall & Strack 1979",
+       3,
+       {"friction", "tangential_stiffness"},
+       {}},
       {"rolling", "none", static_cast<int>(RollingModel::none), "no rolling resistance", "", 0, {}, {}},
-      {"rolling", "cdt", static_cast<int>(RollingModel::cdt),
+      {"rolling",
+       "cdt",
+       static_cast<int>(RollingModel::cdt),
        "constant directional torque mu_r R* N against the relative rolling, limited to stop it within a step",
-       "Ai et al. 2011 model A; LIGGGHTS cdt", 0, {"rolling_friction"}, {"rolling_friction"}},
-      {"rolling", "epsd", static_cast<int>(RollingModel::epsd),
+       "Ai et al. 2011 model A; LIGGGHTS cdt",
+       0,
+       {"rolling_friction"},
+       {"rolling_friction"}},
+      {"rolling",
+       "epsd",
+       static_cast<int>(RollingModel::epsd),
        "elastic-plastic spring-dashpot: spring k_r, plastic limit mu_r R* N, optional dashpot",
-       "Ai et al. 2011 model C; LIGGGHTS epsd2, LAMMPS sds", 3,
-       {"rolling_friction", "rolling_stiffness", "rolling_damping"}, {"rolling_friction"}},
+       "Ai et al. 2011 model C; LIGGGHTS epsd2, LAMMPS sds",
+       3,
+       {"rolling_friction", "rolling_stiffness", "rolling_damping"},
+       {"rolling_friction"}},
       {"twisting", "none", static_cast<int>(TwistingModel::none), "no twisting resistance", "", 0, {}, {}},
-      {"twisting", "marshall", static_cast<int>(TwistingModel::marshall),
-       "twist spring S_t a^2/2 and dashpot, capped at 2/3 a mu N", "Marshall 2009; LAMMPS marshall", 1, {}, {}},
+      {"twisting",
+       "marshall",
+       static_cast<int>(TwistingModel::marshall),
+       "twist spring S_t a^2/2 and dashpot, capped at 2/3 a mu N",
+       "Marshall 2009; LAMMPS marshall",
+       1,
+       {},
+       {}},
       {"cohesion", "none", static_cast<int>(CohesionModel::none), "no cohesion", "", 0, {}, {}},
-      {"cohesion", "sjkr", static_cast<int>(CohesionModel::sjkr), "F_c = -k_c A while overlapping (A: contact area)",
-       "LIGGGHTS cohesion sjkr", 0, {"cohesion_energy_density"}, {"cohesion_energy_density"}},
-      {"cohesion", "jkr", static_cast<int>(CohesionModel::jkr),
+      {"cohesion",
+       "sjkr",
+       static_cast<int>(CohesionModel::sjkr),
+       "F_c = -k_c A while overlapping (A: contact area)",
+       "LIGGGHTS cohesion sjkr",
+       0,
+       {"cohesion_energy_density"},
+       {"cohesion_energy_density"}},
+      {"cohesion",
+       "jkr",
+       static_cast<int>(CohesionModel::jkr),
        "Johnson-Kendall-Roberts: F from the contact radius, held in tension until d_c",
-       "Johnson, Kendall & Roberts 1971", 0, {"surface_energy"}, {"surface_energy"}},
-      {"cohesion", "dmt", static_cast<int>(CohesionModel::dmt), "Hertz plus F_c = -2 pi w R* while overlapping",
-       "Derjaguin, Muller & Toporov 1975", 0, {"surface_energy"}, {"surface_energy"}},
+       "Johnson, Kendall & Roberts 1971",
+       0,
+       {"surface_energy"},
+       {"surface_energy"}},
+      {"cohesion",
+       "dmt",
+       static_cast<int>(CohesionModel::dmt),
+       "Hertz plus F_c = -2 pi w R* while overlapping",
+       "Derjaguin, Muller & Toporov 1975",
+       0,
+       {"surface_energy"},
+       {"surface_energy"}},
   };
   return table;
 }
@@ -122,13 +188,20 @@ const ContactParameter& contact_parameter(const std::string& name) {
 
 const ContactSubModel& chosen_sub_model(const Interaction& it, const std::string& kind) {
   int code = 0;
-  if (kind == "normal") code = static_cast<int>(it.normal_model);
-  else if (kind == "damping") code = it.restitution >= 0.0 ? 0 : 1;
-  else if (kind == "tangential") code = static_cast<int>(it.tangential_model);
-  else if (kind == "rolling") code = static_cast<int>(it.rolling_model);
-  else if (kind == "twisting") code = static_cast<int>(it.twisting_model);
-  else if (kind == "cohesion") code = static_cast<int>(it.cohesion_model);
-  else contact_sub_model(kind, "");  // throws: unknown kind
+  if (kind == "normal")
+    code = static_cast<int>(it.normal_model);
+  else if (kind == "damping")
+    code = it.restitution >= 0.0 ? 0 : 1;
+  else if (kind == "tangential")
+    code = static_cast<int>(it.tangential_model);
+  else if (kind == "rolling")
+    code = static_cast<int>(it.rolling_model);
+  else if (kind == "twisting")
+    code = static_cast<int>(it.twisting_model);
+  else if (kind == "cohesion")
+    code = static_cast<int>(it.cohesion_model);
+  else
+    contact_sub_model(kind, "");  // throws: unknown kind
   for (const ContactSubModel& m : contact_sub_models())
     if (kind == m.kind && m.code == code) return m;
   fail("interaction has an invalid ", kind, " model (code ", code, ")");
@@ -186,8 +259,7 @@ void Interaction::validate() const {
       given = given || this->*contact_parameter(name).field > 0.0;
       names.push_back(name);
     }
-    if (!given)
-      fail(kind, " model '", m.name, "' needs ", names.size() > 1 ? "one of " : "", join(names), " > 0");
+    if (!given) fail(kind, " model '", m.name, "' needs ", names.size() > 1 ? "one of " : "", join(names), " > 0");
   }
   // A parameter given for a sub-model not chosen is a mistake (the law would ignore it).
   for (const ContactParameter& p : contact_parameters()) {
@@ -201,8 +273,7 @@ void Interaction::validate() const {
       for (const ContactSubModel& m : contact_sub_models())
         for (const char* name : m.parameters)
           if (std::string(name) == p.name) users.push_back(std::string(m.kind) + "_model='" + m.name + "'");
-      fail(p.name, " = ", this->*p.field, " is read only by ", join(users),
-           ", which this interaction does not choose");
+      fail(p.name, " = ", this->*p.field, " is read only by ", join(users), ", which this interaction does not choose");
     }
   }
   // Combinations.
@@ -210,8 +281,9 @@ void Interaction::validate() const {
     fail("normal model 'hooke' takes one of normal_stiffness and characteristic_velocity, not both");
   if (tangential_model == TangentialModel::linear && !(tangential_stiffness > 0.0) &&
       !(normal_model == NormalModel::hooke && normal_stiffness > 0.0))
-    fail("tangential model 'linear' needs tangential_stiffness > 0 (its default, 2/7 k_n, needs normal model "
-         "'hooke' with normal_stiffness)");
+    fail(
+        "tangential model 'linear' needs tangential_stiffness > 0 (its default, 2/7 k_n, needs normal model "
+        "'hooke' with normal_stiffness)");
   if (cohesion_model == CohesionModel::jkr && normal_model != NormalModel::hertz)
     fail("cohesion model 'jkr' replaces the Hertz force and needs normal model 'hertz'");
 }
@@ -246,8 +318,8 @@ PairLaw compile_law(const Material& a, const Material& b, const Interaction& it)
   law.work_of_adhesion = 2.0 * it.surface_energy;
   law.extended = it.rolling_model != RollingModel::none || it.twisting_model != TwistingModel::none ||
                  it.cohesion_model != CohesionModel::none;
-  law.kernel = it.cohesion_model != CohesionModel::jkr &&
-               (it.normal_model == NormalModel::hertz || it.normal_stiffness > 0.0);
+  law.kernel =
+      it.cohesion_model != CohesionModel::jkr && (it.normal_model == NormalModel::hertz || it.normal_stiffness > 0.0);
   law.set = true;
   return law;
 }

@@ -11,9 +11,9 @@
 // most ext_max on every axis) have cells at most 1 apart on every axis, and a small box s that
 // overlaps a big box b has g(b.lower) - 1 <= g(s.lower) <= g(b.upper). Each pair of cells is
 // visited once (a cell with itself and 13 of its 26 neighbours, read as runs of consecutive
-// cells along x) and each small box is in one cell, so every pair is tested exactly once. The test itself is overlaps() on the caller's
-// coordinates; an inverted box (lower > upper on an axis) is placed by its sorted corners, a
-// superset of what overlaps() accepts for it.
+// cells along x) and each small box is in one cell, so every pair is tested exactly once. The test itself is overlaps()
+// on the caller's coordinates; an inverted box (lower > upper on an axis) is placed by its sorted corners, a superset
+// of what overlaps() accepts for it.
 #include "clumpdem/grid_broadphase.hpp"
 
 #include <algorithm>
@@ -27,10 +27,10 @@ namespace clumpdem {
 
 namespace {
 
-constexpr int kBrute = 24;          // sets this small: every pair tested
-constexpr int kMaxDepth = 6;        // levels of big boxes before all are put in one grid
-constexpr double kPercentile = 0.9;  // cell size: this quantile of the largest extents ...
-constexpr double kAllIfWithin = 2.0;  // ... or the largest, if within this factor of it
+constexpr int kBrute = 24;                // sets this small: every pair tested
+constexpr int kMaxDepth = 6;              // levels of big boxes before all are put in one grid
+constexpr double kPercentile = 0.9;       // cell size: this quantile of the largest extents ...
+constexpr double kAllIfWithin = 2.0;      // ... or the largest, if within this factor of it
 constexpr double kMaxCells = 16777216.0;  // 2^24, keeps |cell index| far below 2^25
 constexpr int kParallelBoxes = 4096;      // fewer grid boxes: the pair loop runs on one thread
 
@@ -118,7 +118,7 @@ void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
   double c = limit * (1.0 + std::ldexp(1.0, -20));
   const double span = (top - o).maxCoeff();
   if (!(c > 0.0)) c = span > 0.0 ? span / std::cbrt(static_cast<double>(ns)) : 1.0;  // all extents zero
-  if (!std::isfinite(1.0 / c)) c = std::numeric_limits<double>::min();  // subnormal sizes
+  if (!std::isfinite(1.0 / c)) c = std::numeric_limits<double>::min();               // subnormal sizes
   double dims[3];
   double total = cells_for(o, top, c, dims);
   if (total > cap) {
@@ -221,8 +221,8 @@ void GridBroadPhase::pairs_of(int depth, int m, const std::vector<Aabb>& boxes,
       const int ia = order[a];
       std::pair<int, int>* out = out_pairs.data();
       for (int b = b0; b < b1; ++b) {
-        const bool hit = (ax0 <= hx[b]) & (lx[b] <= ax1) & (ay0 <= hy[b]) & (ly[b] <= ay1) & (az0 <= hz[b]) &
-                         (lz[b] <= az1);
+        const bool hit =
+            (ax0 <= hx[b]) & (lx[b] <= ax1) & (ay0 <= hy[b]) & (ly[b] <= ay1) & (az0 <= hz[b]) & (lz[b] <= az1);
         const int ib = order[b];
         out[count] = std::make_pair(std::min(ia, ib), std::max(ia, ib));
         count += hit;

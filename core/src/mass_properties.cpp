@@ -22,8 +22,7 @@ void MassProperties::validate() const {
   if (!inertia.allFinite()) fail("inertia tensor must be finite");
   // Inertia: symmetric to round-off.
   const double scale = inertia.cwiseAbs().maxCoeff();
-  if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
-    fail("inertia tensor must be symmetric");
+  if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) fail("inertia tensor must be symmetric");
   // Positive definite, and the moments obey I1 + I2 >= I3 (any permutation) as any body's do.
   Vec3 m;
   Mat3 axes;

@@ -42,7 +42,8 @@ Material Material::rigid(std::string name) {
 
 namespace {
 void check_common(double friction, double zeta_t) {
-  if (!(friction >= 0.0) || std::isinf(friction)) fail("friction coefficient must be >= 0 and finite (got ", friction, ")");
+  if (!(friction >= 0.0) || std::isinf(friction))
+    fail("friction coefficient must be >= 0 and finite (got ", friction, ")");
   if (std::isnan(zeta_t) || std::isinf(zeta_t)) fail("tangential damping ratio must be finite (got ", zeta_t, ")");
 }
 }  // namespace
@@ -50,8 +51,8 @@ void check_common(double friction, double zeta_t) {
 Interaction Interaction::from_restitution(double e, double friction, double tangential_damping_ratio,
                                           bool clamp_normal_force) {
   if (!(e > 0.0 && e <= 1.0)) fail("coefficient of restitution must lie in (0, 1] (got ", e, ")");
-  Interaction it = from_damping_ratio(damping_ratio_from_restitution(e), friction, tangential_damping_ratio,
-                                      clamp_normal_force);
+  Interaction it =
+      from_damping_ratio(damping_ratio_from_restitution(e), friction, tangential_damping_ratio, clamp_normal_force);
   it.restitution = e;
   return it;
 }

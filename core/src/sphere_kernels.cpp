@@ -46,8 +46,7 @@ const char* sphere_kernels_isa() {
 }
 
 #ifdef CLUMPDEM_VECTOR_KERNELS
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
-                           bool clear) {
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick, bool clear) {
   return isa() == Isa::avx512 ? avx512::kick_drift_spheres8(block, gravity, h, second_kick, clear)
                               : avx2::kick_drift_spheres8(block, gravity, h, second_kick, clear);
 }

@@ -22,7 +22,7 @@ constexpr int kKernelBlock = 8;
 // kKernelBlock consecutive plain-sphere bodies: pointers to the first of them in the World's arrays
 // (Vec3 arrays as 24 doubles, quaternions as 32, per-body scalars as 8).
 struct SphereBlock {
-  double* force;   // read, then zeroed when `clear` (the step's contact loop sums into it next)
+  double* force;  // read, then zeroed when `clear` (the step's contact loop sums into it next)
   double* torque;
   const double* inv_mass;
   const double* inv_inertia;
@@ -70,7 +70,7 @@ struct WallBlock {
   const double* wall;
   double* xi;
   double* force;
-  double* point;   // out, 24 doubles: the contact point of each pair (x, y, z), not kept by the World
+  double* point;  // out, 24 doubles: the contact point of each pair (x, y, z), not kept by the World
   std::uint8_t* touching;
   double* torque;  // out, 24 doubles: x, y, z runs of the torque on each pair's body (about its centre)
   // For extended laws, as PairBlock's, all at the block: history in and out, and the couples on
@@ -90,8 +90,7 @@ const char* sphere_kernels_isa();
 // kick_drift() of the eight bodies, preceded by the second half kick of the previous step
 // when `second_kick`; returns the largest of their squared displacements since the last
 // rebuild. Only when sphere_kernels_isa() is not empty.
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
-                           bool clear);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick, bool clear);
 
 // World::evaluate_contacts()'s sphere-wall slot update (wall_contact(), contact_law(), the
 // slot's force, history and touching flag, and the contact point) for the block's pairs, bit for bit. Returns
@@ -113,8 +112,7 @@ struct TouchingPairs {
   // Outputs: force on j, contact point, new history, torques on i's and j's bodies; for
   // extended laws also the new epsd and marshall history, the couples on j (rolling + twisting,
   // twisting alone) and the cohesive force.
-  double force[3][kCapacity], point[3][kCapacity], xi[3][kCapacity], torque_i[3][kCapacity],
-      torque_j[3][kCapacity];
+  double force[3][kCapacity], point[3][kCapacity], xi[3][kCapacity], torque_i[3][kCapacity], torque_j[3][kCapacity];
   double rolling[3][kCapacity], couple[3][kCapacity], twisting_couple[3][kCapacity], twisting[kCapacity],
       cohesion[kCapacity];
 };
@@ -126,15 +124,13 @@ unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);
 
 namespace avx2 {
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
-                           bool clear);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick, bool clear);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);
 }  // namespace avx2
 namespace avx512 {
-double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick,
-                           bool clear);
+double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick, bool clear);
 unsigned sphere_walls8(const WallBlock& block, const PairLaw& law, double dt);
 unsigned sphere_pair_geometry8(const PairBlock& block, long first, TouchingPairs& out);
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset);

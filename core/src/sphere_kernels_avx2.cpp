@@ -34,7 +34,9 @@ struct Avx2 {
     for (int k = 0; k < W; ++k)
       if (b & (1u << k)) out[n++] = lanes[k];
   }
-  static I lane_index(long first) { return _mm256_add_epi64(_mm256_set1_epi64x(first), _mm256_setr_epi64x(0, 1, 2, 3)); }
+  static I lane_index(long first) {
+    return _mm256_add_epi64(_mm256_set1_epi64x(first), _mm256_setr_epi64x(0, 1, 2, 3));
+  }
   static V loadu(const double* p) { return _mm256_loadu_pd(p); }
   static V set1(double a) { return _mm256_set1_pd(a); }
   static V zero() { return _mm256_setzero_pd(); }
@@ -61,7 +63,9 @@ struct Avx2 {
   static I gather_int(const int* base, I i) { return _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(base, i, 4)); }
 
   // Flat: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
-  static Flat load3(const double* p) { return Flat{{_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4), _mm256_loadu_pd(p + 8)}}; }
+  static Flat load3(const double* p) {
+    return Flat{{_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4), _mm256_loadu_pd(p + 8)}};
+  }
   static void store3(double* p, const Flat& a) {
     _mm256_storeu_pd(p, a.r[0]);
     _mm256_storeu_pd(p + 4, a.r[1]);
@@ -134,10 +138,18 @@ using K = Kernels<Avx2>;
 }  // namespace
 
 double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double h, bool second_kick, bool clear) {
-  SphereBlock hi{b.force + 12,        b.torque + 12,          b.inv_mass + 4,
-                 b.inv_inertia + 4,   b.rebuild_position + 12, b.velocity + 12,
-                 b.angular_momentum + 12, b.position + 12,    b.sphere_position + 12,
-                 b.contact_velocity + 12, b.contact_angular_velocity + 12, b.orientation + 16};
+  SphereBlock hi{b.force + 12,
+                 b.torque + 12,
+                 b.inv_mass + 4,
+                 b.inv_inertia + 4,
+                 b.rebuild_position + 12,
+                 b.velocity + 12,
+                 b.angular_momentum + 12,
+                 b.position + 12,
+                 b.sphere_position + 12,
+                 b.contact_velocity + 12,
+                 b.contact_angular_velocity + 12,
+                 b.orientation + 16};
   const double m0 = K::kick_drift(b, gravity, h, second_kick, clear);
   const double m1 = K::kick_drift(hi, gravity, h, second_kick, clear);
   return m0 > m1 ? m0 : m1;

@@ -32,7 +32,9 @@ struct Avx512 {
   static void store(double* p, V a) { _mm512_storeu_pd(p, a); }
   // The lanes of m, packed to the front, stored at dst (all W written: dst needs the room).
   static void compress_keys(void* dst, M m, I v) { _mm512_storeu_si512(dst, _mm512_maskz_compress_epi64(m, v)); }
-  static I lane_index(long first) { return _mm512_add_epi64(_mm512_set1_epi64(first), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)); }
+  static I lane_index(long first) {
+    return _mm512_add_epi64(_mm512_set1_epi64(first), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7));
+  }
   static V loadu(const double* p) { return _mm512_loadu_pd(p); }
   static V set1(double a) { return _mm512_set1_pd(a); }
   static V zero() { return _mm512_setzero_pd(); }
@@ -67,7 +69,9 @@ struct Avx512 {
 
   // Flat: x0 y0 z0 x1 y1 z1 x2 y2 | z2 x3 y3 z3 x4 y4 z4 x5 | y5 z5 x6 y6 z6 x7 y7 z7.
   // In permute2(a, idx, b), idx 0..7 picks a's lanes and 8..15 b's.
-  static Flat load3(const double* p) { return Flat{{_mm512_loadu_pd(p), _mm512_loadu_pd(p + 8), _mm512_loadu_pd(p + 16)}}; }
+  static Flat load3(const double* p) {
+    return Flat{{_mm512_loadu_pd(p), _mm512_loadu_pd(p + 8), _mm512_loadu_pd(p + 16)}};
+  }
   static void store3(double* p, const Flat& a) {
     _mm512_storeu_pd(p, a.r[0]);
     _mm512_storeu_pd(p + 8, a.r[1]);

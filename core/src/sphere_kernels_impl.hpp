@@ -23,9 +23,15 @@ struct Kernels : Lanes<S> {
   using Soa = typename S::Soa;
   static constexpr int W = S::W;
 
-  static Flat fadd(const Flat& a, const Flat& b) { return Flat{{S::add(a.r[0], b.r[0]), S::add(a.r[1], b.r[1]), S::add(a.r[2], b.r[2])}}; }
-  static Flat fsub(const Flat& a, const Flat& b) { return Flat{{S::sub(a.r[0], b.r[0]), S::sub(a.r[1], b.r[1]), S::sub(a.r[2], b.r[2])}}; }
-  static Flat fmul(const Flat& a, const Flat& b) { return Flat{{S::mul(a.r[0], b.r[0]), S::mul(a.r[1], b.r[1]), S::mul(a.r[2], b.r[2])}}; }
+  static Flat fadd(const Flat& a, const Flat& b) {
+    return Flat{{S::add(a.r[0], b.r[0]), S::add(a.r[1], b.r[1]), S::add(a.r[2], b.r[2])}};
+  }
+  static Flat fsub(const Flat& a, const Flat& b) {
+    return Flat{{S::sub(a.r[0], b.r[0]), S::sub(a.r[1], b.r[1]), S::sub(a.r[2], b.r[2])}};
+  }
+  static Flat fmul(const Flat& a, const Flat& b) {
+    return Flat{{S::mul(a.r[0], b.r[0]), S::mul(a.r[1], b.r[1]), S::mul(a.r[2], b.r[2])}};
+  }
   static Flat fmul(const Flat& a, V s) { return Flat{{S::mul(a.r[0], s), S::mul(a.r[1], s), S::mul(a.r[2], s)}}; }
 
   // Vectors across the lanes (contact/lanes.hpp).
@@ -164,7 +170,8 @@ struct Kernels : Lanes<S> {
     const V s = inverse_sqrt_near_one(S::add(one, dot(av, av)));
     const Soa bxa = cross(bv, av);
     const V c0 = S::sub(one, S::mul(s, dot(bv, av)));
-    const V c1 = S::mul(s, S::add(bv.x, bxa.x)), c2 = S::mul(s, S::add(bv.y, bxa.y)), c3 = S::mul(s, S::add(bv.z, bxa.z));
+    const V c1 = S::mul(s, S::add(bv.x, bxa.x)), c2 = S::mul(s, S::add(bv.y, bxa.y)),
+            c3 = S::mul(s, S::add(bv.z, bxa.z));
     V q[4];
     S::load_quats(p.orientation, q);
     // quat_mul(C, q), term by term in types.hpp's order.
@@ -232,8 +239,8 @@ struct Kernels : Lanes<S> {
     const Soa d = sub(xj, xi);
     const V dist = S::sqrt(dot(d, d));
     const V overlap = S::sub(S::add(ri, rj), dist);
-    const Soa n = select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)},
-                         Soa{zero, zero, one});
+    const Soa n =
+        select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)}, Soa{zero, zero, one});
     const Soa point = add(xi, scale(S::sub(ri, S::mul(S::set1(0.5), overlap)), n));
     const I ba = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
     const I bb = p.sphere_body ? S::gather_int(p.sphere_body, sj) : sj;
@@ -245,7 +252,7 @@ struct Kernels : Lanes<S> {
     const Soa v = sub(vb, va);
     Soa x = gather3(p.xi, pair);
     const M all = S::gt(one, zero);
-    auto put = [&](double (&col)[3][TouchingPairs::kCapacity], const Soa& a) {
+    auto put = [&](double(&col)[3][TouchingPairs::kCapacity], const Soa& a) {
       S::store(col[0] + off, a.x);
       S::store(col[1] + off, a.y);
       S::store(col[2] + off, a.z);

@@ -76,9 +76,8 @@ void SphereTree::query_pairs(const SphereTree& other, const Mat3& rotation, cons
 // Simultaneous descent: a node pair is opened when the bounding spheres are within the margin
 // (plus a relative 1e-9 of slack for the round-off of the transform); the larger inner node is
 // split first; leaf pairs test their members with the exact predicate of the brute force.
-void SphereTree::descend_pairs(int na, const SphereTree& other, int nb, const Mat3& rotation,
-                               const Vec3& translation, double margin, std::vector<std::pair<int, int>>& out,
-                               std::int64_t& tests) const {
+void SphereTree::descend_pairs(int na, const SphereTree& other, int nb, const Mat3& rotation, const Vec3& translation,
+                               double margin, std::vector<std::pair<int, int>>& out, std::int64_t& tests) const {
   const Node& a = nodes_[na];
   const Node& b = other.nodes_[nb];
   const Vec3 cb = rotation * b.center + translation;

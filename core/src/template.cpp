@@ -17,7 +17,8 @@ std::uint64_t next_template_id() {
 // Template materials deform: a rigid (infinite-modulus) material is for walls only.
 void check_body_material(const Material& m) {
   if (m.is_rigid() || !std::isfinite(m.density))
-    fail("material '", m.name, "' is rigid: rigid materials are for walls only, a body needs finite "
+    fail("material '", m.name,
+         "' is rigid: rigid materials are for walls only, a body needs finite "
          "Young's modulus and density");
   if (m.id == 0) fail("material was not made with Material::make");
 }
@@ -30,19 +31,16 @@ void check_radius(double r, std::size_t i) {
 std::shared_ptr<const Template> Template::sphere(double radius, const Material& material) {
   check_body_material(material);
   check_radius(radius, 0);
-  return from_spheres({Vec3::Zero()}, {radius}, material,
-                      MassProperties::solid_sphere(radius, material.density));
+  return from_spheres({Vec3::Zero()}, {radius}, material, MassProperties::solid_sphere(radius, material.density));
 }
 
 std::shared_ptr<const Template> Template::from_spheres(const std::vector<Vec3>& centers,
-                                                       const std::vector<double>& radii,
-                                                       const Material& material,
+                                                       const std::vector<double>& radii, const Material& material,
                                                        const MassProperties& mass_properties) {
   // Input: matching non-empty lists, finite centres, positive radii, a physical body.
   check_body_material(material);
   if (centers.empty()) fail("a template needs at least one sphere");
-  if (centers.size() != radii.size())
-    fail("got ", centers.size(), " sphere centres but ", radii.size(), " radii");
+  if (centers.size() != radii.size()) fail("got ", centers.size(), " sphere centres but ", radii.size(), " radii");
   for (std::size_t i = 0; i < centers.size(); ++i) {
     if (!centers[i].allFinite()) fail("sphere ", i, ": centre must be finite (got ", fmt(centers[i]), ")");
     check_radius(radii[i], i);
@@ -83,7 +81,8 @@ std::shared_ptr<const Template> Template::restore(const std::vector<Vec3>& body_
   MassProperties mp;
   mp.mass = mass;
   mp.inertia = Mat3(principal_inertia.asDiagonal());
-  if (!input_rotation.allFinite() || !((input_rotation.transpose() * input_rotation - Mat3::Identity()).norm() < 1e-9) ||
+  if (!input_rotation.allFinite() ||
+      !((input_rotation.transpose() * input_rotation - Mat3::Identity()).norm() < 1e-9) ||
       !(input_rotation.determinant() > 0.0))
     fail("stored input rotation is not a proper rotation");
   if (!input_center_of_mass.allFinite()) fail("stored input centre of mass must be finite");

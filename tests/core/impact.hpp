@@ -25,18 +25,18 @@ struct ImpactSetup {
   Material material_a, material_b;  // material_b is the wall's when `wall`
   bool wall = false;
   Interaction interaction;
-  double speed = 1.0;         // relative normal approach speed, m/s
-  double tangent_speed = 0.0; // tangential speed of a (along +x) for oblique wall impacts, m/s
-  double dt = 0.0;            // time step, s
-  double initial_gap = 0.0;   // gap at t = 0, m (default: 2 dt v, so contact starts within 2 steps)
+  double speed = 1.0;          // relative normal approach speed, m/s
+  double tangent_speed = 0.0;  // tangential speed of a (along +x) for oblique wall impacts, m/s
+  double dt = 0.0;             // time step, s
+  double initial_gap = 0.0;    // gap at t = 0, m (default: 2 dt v, so contact starts within 2 steps)
 };
 
 struct ImpactResult {
-  long contact_steps = 0;     // number of steps (states) with an active contact in World::contacts()
-  double duration = 0.0;      // contact duration from linear interpolation of the gap, s
-  double max_overlap = 0.0;   // largest overlap over all states, m
-  double peak_force = 0.0;    // largest compressive normal force over all states, N
-  double min_force = 0.0;     // most negative (attractive) normal force, N
+  long contact_steps = 0;             // number of steps (states) with an active contact in World::contacts()
+  double duration = 0.0;              // contact duration from linear interpolation of the gap, s
+  double max_overlap = 0.0;           // largest overlap over all states, m
+  double peak_force = 0.0;            // largest compressive normal force over all states, N
+  double min_force = 0.0;             // most negative (attractive) normal force, N
   double max_tangential_ratio = 0.0;  // largest |F_t| / |F_n| over the contact states
   // Sums over the contact states of F_n dt, |F_n| dt and |F_t| dt (force on a). With velocity
   // Verlet the impulse of a contact that starts and ends between steps is exactly sum F_k dt.
@@ -59,8 +59,7 @@ inline ImpactResult run_impact(const ImpactSetup& s) {
   if (s.wall) {
     n = Vec3(0, 0, -1);
     world.add_plane(Vec3::Zero(), Vec3::UnitZ(), s.material_b);
-    world.add_body(ta, Vec3(0, 0, s.radius_a + gap0), clumpdem::quat_identity(),
-                   Vec3(s.tangent_speed, 0, -s.speed));
+    world.add_body(ta, Vec3(0, 0, s.radius_a + gap0), clumpdem::quat_identity(), Vec3(s.tangent_speed, 0, -s.speed));
     world.set_interaction(s.material_a, s.material_b, s.interaction);
   } else {
     auto tb = Template::sphere(s.radius_b, s.material_b);

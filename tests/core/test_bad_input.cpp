@@ -38,8 +38,7 @@ TEST(BadInput, MaterialValues) {
 TEST(BadInput, TemplateValues) {
   const Material m = Material::make(1e7, 0.3, 1000, "clay");
   // Radius: NaN, negative, zero, infinite.
-  for (double r : {kNaN, -0.01, 0.0, kInf})
-    EXPECT_TRUE(throws_with([&] { Template::sphere(r, m); }, {"radius"})) << r;
+  for (double r : {kNaN, -0.01, 0.0, kInf}) EXPECT_TRUE(throws_with([&] { Template::sphere(r, m); }, {"radius"})) << r;
   // A rigid material is for walls only.
   EXPECT_TRUE(throws_with([] { Template::sphere(0.01, Material::rigid("steel wall")); }, {"rigid", "steel wall"}));
   MassProperties mp = MassProperties::solid_sphere(0.01, 1000);
@@ -59,8 +58,8 @@ TEST(BadInput, MassPropertiesValues) {
   };
   // Triangle inequality I1 + I2 >= I3: (1, 1, 3) is no physical body (also in a rotated frame).
   const Mat3 bad = Vec3(1.0, 1.0, 3.0).asDiagonal();
-  EXPECT_TRUE(throws_with([&] { Template::from_spheres({Vec3::Zero()}, {0.1}, m, make(1.0, bad)); },
-                          {"triangle inequality"}));
+  EXPECT_TRUE(
+      throws_with([&] { Template::from_spheres({Vec3::Zero()}, {0.1}, m, make(1.0, bad)); }, {"triangle inequality"}));
   const Mat3 q = Eigen::AngleAxisd(0.4, Vec3(1, 1, 0).normalized()).toRotationMatrix();
   EXPECT_TRUE(throws_with([&] { make(1.0, q * bad * q.transpose()).validate(); }, {"triangle inequality"}));
   // The limiting flat plate (1, 2, 3) is allowed.
@@ -119,8 +118,8 @@ TEST(BadInput, BodyOutsideBoxLeavesWorldUnchanged) {
   EXPECT_TRUE(throws_with([&] { w.add_body(dumbbell, Vec3(0.98, 0.5, 0.5)); }, {"sphere 1", "outside wall"}));
   EXPECT_TRUE(throws_with([&] { w.add_body(f.ball, Vec3(kNaN, 0.5, 0.5)); }, {"position"}));
   EXPECT_TRUE(throws_with([&] { w.add_body(f.ball, Vec3::Constant(0.5), Quat::Zero()); }, {"orientation"}));
-  EXPECT_TRUE(throws_with([&] { w.add_body(f.ball, Vec3::Constant(0.5), quat_identity(), Vec3(kInf, 0, 0)); },
-                          {"velocity"}));
+  EXPECT_TRUE(
+      throws_with([&] { w.add_body(f.ball, Vec3::Constant(0.5), quat_identity(), Vec3(kInf, 0, 0)); }, {"velocity"}));
   EXPECT_TRUE(throws_with([&] { w.add_body(nullptr, Vec3::Constant(0.5)); }, {"template"}));
   EXPECT_EQ(w.n_bodies(), nb);
   EXPECT_EQ(w.n_spheres(), ns);

@@ -92,8 +92,8 @@ std::unique_ptr<World> free_cloud(const Interaction& it, unsigned seed) {
       for (int k = 0; k < 4; ++k) {
         const Vec3 x = 0.045 * Vec3(i - 1.5, j - 1.5, k - 1.5) + 0.003 * Vec3(u(rng), u(rng), u(rng));
         const Vec3 v = -1.0 * x + 0.5 * Vec3(u(rng), u(rng), u(rng));
-        w->add_body(templates[(i + 2 * j + 3 * k) % templates.size()], x,
-                    Quat(u(rng), u(rng), u(rng), u(rng)), v, 50.0 * Vec3(u(rng), u(rng), u(rng)));
+        w->add_body(templates[(i + 2 * j + 3 * k) % templates.size()], x, Quat(u(rng), u(rng), u(rng), u(rng)), v,
+                    50.0 * Vec3(u(rng), u(rng), u(rng)));
       }
   w->set_dt(2e-5);
   return w;

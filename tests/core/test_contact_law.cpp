@@ -150,7 +150,7 @@ TEST(ContactLaw, HistoryRotatedIntoTangentPlane) {
   ContactInput in = base_input();
   in.friction = 1e6;  // no sliding
   in.normal = Vec3(0, std::sin(0.1), std::cos(0.1));
-  Vec3 xi(0, 3e-8, 0);  // tangent to the old normal (0, 0, 1)
+  Vec3 xi(0, 3e-8, 0);       // tangent to the old normal (0, 0, 1)
   evaluate_contact(in, xi);  // zero relative velocity: no increment
   EXPECT_NEAR(xi.norm(), 3e-8, 1e-22);
   EXPECT_NEAR(xi.dot(in.normal), 0.0, 1e-22);

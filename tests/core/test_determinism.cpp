@@ -43,9 +43,9 @@ std::unique_ptr<World> scene(const SceneMaterials& m) {
 // starts without rotation. `shuffled`: the sites are taken in a random order (so that body
 // numbers say nothing of position, and many pairs join bodies far apart in number).
 std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl, int nx, int nz, double a, double v,
-                               int threads, bool pair_damping, const TemplatePtr& other = nullptr,
-                               int other_every = 0, int still_every = 0, const TemplatePtr& small = nullptr,
-                               int small_every = 0, bool shuffled = false) {
+                               int threads, bool pair_damping, const TemplatePtr& other = nullptr, int other_every = 0,
+                               int still_every = 0, const TemplatePtr& small = nullptr, int small_every = 0,
+                               bool shuffled = false) {
   auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
   w->add_box(Vec3::Zero(), Vec3(nx * a, nx * a, 0.2), m.wall);
   w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
@@ -64,8 +64,11 @@ std::unique_ptr<World> lattice(const SceneMaterials& m, const TemplatePtr& tmpl,
     const Vec3 vel(u(rng), u(rng), u(rng)), omega = Vec3(u(rng), u(rng), u(rng)) * 100.0;
     const bool is_other = other_every > 0 && n % other_every == other_every - 1;
     const bool is_small = small_every > 0 && n % small_every == 1;
-    w->add_body(is_other ? other : is_small ? small : tmpl, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a),
-                quat_identity(), vel, still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
+    w->add_body(is_other   ? other
+                : is_small ? small
+                           : tmpl,
+                Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(), vel,
+                still_every > 0 && n % still_every == 0 ? Vec3::Zero() : omega);
   }
   w->set_dt(5e-6);
   w->threads = threads;
@@ -134,9 +137,11 @@ TEST(Determinism, ThreadCountDoesNotChangeTrajectories) {
   // Clumps of 2 x 2 x 2 spheres (r = 1 mm, centres +-0.6 mm), 0.1 mm apart, colliding at
   // up to 0.1 m/s; 3 threads and body-pair damping as well.
   std::vector<Vec3> centers;
-  for (int c = 0; c < 8; ++c) centers.push_back(Vec3(c & 1 ? 0.6e-3 : -0.6e-3, c & 2 ? 0.6e-3 : -0.6e-3, c & 4 ? 0.6e-3 : -0.6e-3));
-  auto clump = Template::from_spheres(centers, std::vector<double>(8, 1e-3), m.grain,
-                                      naive_sphere_sum_mass_properties(centers, std::vector<double>(8, 1e-3), m.grain.density));
+  for (int c = 0; c < 8; ++c)
+    centers.push_back(Vec3(c & 1 ? 0.6e-3 : -0.6e-3, c & 2 ? 0.6e-3 : -0.6e-3, c & 4 ? 0.6e-3 : -0.6e-3));
+  auto clump =
+      Template::from_spheres(centers, std::vector<double>(8, 1e-3), m.grain,
+                             naive_sphere_sum_mass_properties(centers, std::vector<double>(8, 1e-3), m.grain.density));
   for (bool pair_damping : {false, true}) {
     std::vector<std::unique_ptr<World>> worlds;
     for (int threads : {1, 2, 3}) {
@@ -214,7 +219,10 @@ TEST(VectorKernels, ExtendedLawsMatchScalar) {
   grains.set_model("rolling", "epsd").set("rolling_friction", 0.2);
   grains.set_model("twisting", "marshall").set_model("cohesion", "sjkr").set("cohesion_energy_density", 2e4);
   Interaction walls = Interaction::from_restitution(0.5, 0.5);
-  walls.set_model("rolling", "cdt").set("rolling_friction", 0.1).set_model("cohesion", "dmt").set("surface_energy", 0.02);
+  walls.set_model("rolling", "cdt")
+      .set("rolling_friction", 0.1)
+      .set_model("cohesion", "dmt")
+      .set("surface_energy", 0.02);
   Interaction linear = Interaction::from_restitution(0.4, 0.3);
   linear.set_model("normal", "hooke").set("normal_stiffness", 2e3).set_model("tangential", "linear");
   linear.set_model("rolling", "epsd").set("rolling_friction", 0.1).set("rolling_damping", 0.3);
@@ -269,8 +277,8 @@ TEST(VectorKernels, NewMaterialBetweenSteps) {
     for (int k = 0; k < 6; ++k)
       for (int j = 0; j < 12; ++j)
         for (int i = 0; i < 12; ++i)
-          w->add_body(k % 2 ? soft_ball : hard_ball, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a),
-                      quat_identity(), Vec3(u(rng), u(rng), u(rng)));
+          w->add_body(k % 2 ? soft_ball : hard_ball, Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a), quat_identity(),
+                      Vec3(u(rng), u(rng), u(rng)));
     w->set_dt(5e-6);
     w->vector_kernels = vector;
     return w;

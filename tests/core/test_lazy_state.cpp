@@ -128,8 +128,8 @@ TEST(LazyState, FirstClumpAddedLateGetsItsRebuildOrientation) {
   auto ball = Template::sphere(r, m.grain);
   const std::vector<Vec3> centers = {Vec3(-1.6 * r, 0, 0), Vec3(1.6 * r, 0, 0)};
   const std::vector<double> radii = {r, r};
-  auto dumbbell =
-      Template::from_spheres(centers, radii, m.grain, naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
+  auto dumbbell = Template::from_spheres(centers, radii, m.grain,
+                                         naive_sphere_sum_mass_properties(centers, radii, m.grain.density));
   auto make = [&](bool twin) {
     auto w = std::make_unique<World>(Vec3::Zero());
     w->add_box(Vec3::Zero(), Vec3::Constant(0.02), m.wall);

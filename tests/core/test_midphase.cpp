@@ -155,7 +155,9 @@ TEST(Midphase, WorldClumpContactsEqualBruteForce) {
     for (const auto& [key, d] : bf) {
       auto it = en.find(key);
       if (it == en.end()) {
-        ADD_FAILURE() << "missed contact at step " << w.step_count() << ", overlap " << d << " key " << std::get<0>(key) << " " << std::get<1>(key) << " " << std::get<2>(key) << " " << std::get<3>(key) << " " << std::get<4>(key);
+        ADD_FAILURE() << "missed contact at step " << w.step_count() << ", overlap " << d << " key " << std::get<0>(key)
+                      << " " << std::get<1>(key) << " " << std::get<2>(key) << " " << std::get<3>(key) << " "
+                      << std::get<4>(key);
         continue;
       }
       EXPECT_NEAR(it->second, d, 1e-15);
@@ -178,8 +180,8 @@ TEST(Midphase, BuriedMemberProducesNoForce) {
   const Material rigid = Material::rigid("wall");
   const double big = 0.01, small = 0.003, delta = 0.0015;
   const TemplatePtr plain = Template::sphere(big, grain);
-  const TemplatePtr clump =
-      Template::from_spheres({Vec3::Zero(), Vec3(0, 0, -0.006)}, {big, small}, grain, MassProperties::solid_sphere(big, grain.density));
+  const TemplatePtr clump = Template::from_spheres({Vec3::Zero(), Vec3(0, 0, -0.006)}, {big, small}, grain,
+                                                   MassProperties::solid_sphere(big, grain.density));
   ASSERT_EQ(clump->sphere_centers()[1], Vec3(0, 0, -0.006));
   ASSERT_EQ(clump->mass(), plain->mass());
   auto scene = [&](const TemplatePtr& t, bool wall, bool other, bool filter = true) {

@@ -197,7 +197,8 @@ TEST(Rotation, TorqueFreeTopConservesMomentumEnergyAndFlipsOnTime) {
   const auto ref = reference(ts, 1e-3);
   double ref_flip = -1.0;
   for (std::size_t i = 1; i < ref.size() && ref_flip < 0; ++i)
-    if (ref[i].w[1] <= 0) ref_flip = ts[i - 1] + (ts[i] - ts[i - 1]) * ref[i - 1].w[1] / (ref[i - 1].w[1] - ref[i].w[1]);
+    if (ref[i].w[1] <= 0)
+      ref_flip = ts[i - 1] + (ts[i] - ts[i - 1]) * ref[i - 1].w[1] / (ref[i - 1].w[1] - ref[i].w[1]);
   ASSERT_GT(ref_flip, 0.0);
   // 5 periods = 10 sign changes.
   ASSERT_EQ(r.flips.size(), 10u);

@@ -116,7 +116,10 @@ double minimum(const std::function<double(double)>& f, double lo, double hi, int
   const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int it = 0; it < 200; ++it) {
     const double x1 = c - phi * (c - a), x2 = a + phi * (c - a);
-    if (f(x1) < f(x2)) c = x2; else a = x1;
+    if (f(x1) < f(x2))
+      c = x2;
+    else
+      a = x1;
   }
   return std::min(best_f, f(0.5 * (a + c)));
 }
@@ -702,7 +705,8 @@ TEST(SubModelCohesion, SjkrForceAndPullOff) {
   }
   const double closed = -2.0 / 3.0 * std::pow(M_PI, 3) * k_c * k_c * k_c * r * r / (es * es);
   const double f_engine = minimum([&](double d) { return engine(d).normal_force; }, 1e-3 * d_star, 4.0 * d_star);
-  const double f_exact = minimum([&](double d) { return hertz(es, r, d) - k_c * area(d); }, 1e-3 * d_star, 4.0 * d_star);
+  const double f_exact =
+      minimum([&](double d) { return hertz(es, r, d) - k_c * area(d); }, 1e-3 * d_star, 4.0 * d_star);
   note("sjkr_pulloff_relerr_closed_form", f_engine / closed - 1.0);
   note("sjkr_pulloff_relerr_exact_area", f_engine / f_exact - 1.0);
   EXPECT_NEAR(f_engine / closed, 1.0, 1e-3);
@@ -895,7 +899,8 @@ TEST(SubModelNormal, HookeImpactContactTimeAndRestitution) {
         s.interaction.normal_model = NormalModel::hooke;
         s.interaction.normal_stiffness = k_n;
         s.speed = v;
-        const double ma = 2500.0 * 4.0 / 3.0 * M_PI * std::pow(0.01, 3), mb = 2500.0 * 4.0 / 3.0 * M_PI * std::pow(0.015, 3);
+        const double ma = 2500.0 * 4.0 / 3.0 * M_PI * std::pow(0.01, 3),
+                     mb = 2500.0 * 4.0 / 3.0 * M_PI * std::pow(0.015, 3);
         const double ms = wall ? ma : ma * mb / (ma + mb);
         const double l = std::log(e), zeta = e < 1.0 ? -l / std::sqrt(l * l + M_PI * M_PI) : 0.0;
         const double omega0 = std::sqrt(k_n / ms), t_c = M_PI / (omega0 * std::sqrt(1.0 - zeta * zeta));
@@ -1123,7 +1128,8 @@ TEST(SubModelApi, UnknownNamesListTheAllowedOnes) {
   EXPECT_TRUE(throws_with([&] { it.set_model("rolling", "cdtt"); }, {"none", "cdt", "epsd"}));
   EXPECT_TRUE(throws_with([&] { it.set_model("twisting", "marshal"); }, {"none", "marshall"}));
   EXPECT_TRUE(throws_with([&] { it.set_model("cohesion", "jkrr"); }, {"none", "sjkr", "jkr", "dmt"}));
-  EXPECT_TRUE(throws_with([&] { it.set_model("rollin", "cdt"); }, {"normal", "tangential", "rolling", "twisting", "cohesion"}));
+  EXPECT_TRUE(
+      throws_with([&] { it.set_model("rollin", "cdt"); }, {"normal", "tangential", "rolling", "twisting", "cohesion"}));
   EXPECT_TRUE(throws_with([&] { it.set("rolling_fricton", 0.1); },
                           {"normal_stiffness", "characteristic_velocity", "tangential_stiffness", "rolling_friction",
                            "rolling_stiffness", "rolling_damping", "cohesion_energy_density", "surface_energy"}));
@@ -1155,9 +1161,13 @@ std::vector<ParamCase> parameter_cases() {
       {"rolling_friction", &Interaction::rolling_friction,
        [](Interaction& it) { it.rolling_model = RollingModel::cdt, it.rolling_friction = 0.1; }},
       {"rolling_stiffness", &Interaction::rolling_stiffness,
-       [](Interaction& it) { it.rolling_model = RollingModel::epsd, it.rolling_friction = 0.1, it.rolling_stiffness = 1.0; }},
+       [](Interaction& it) {
+         it.rolling_model = RollingModel::epsd, it.rolling_friction = 0.1, it.rolling_stiffness = 1.0;
+       }},
       {"rolling_damping", &Interaction::rolling_damping,
-       [](Interaction& it) { it.rolling_model = RollingModel::epsd, it.rolling_friction = 0.1, it.rolling_damping = 0.3; }},
+       [](Interaction& it) {
+         it.rolling_model = RollingModel::epsd, it.rolling_friction = 0.1, it.rolling_damping = 0.3;
+       }},
       {"cohesion_energy_density", &Interaction::cohesion_energy_density,
        [](Interaction& it) { it.cohesion_model = CohesionModel::sjkr, it.cohesion_energy_density = 1e4; }},
       {"surface_energy", &Interaction::surface_energy,
@@ -1212,10 +1222,14 @@ TEST(SubModelApi, ParameterOfModelNotChosenRefused) {
   EXPECT_TRUE(refused([](Interaction& it) { it.rolling_stiffness = 1.0; }, "rolling_stiffness"));
   EXPECT_TRUE(refused([](Interaction& it) { it.rolling_damping = 0.3; }, "rolling_damping"));
   EXPECT_TRUE(refused(
-      [](Interaction& it) { it.rolling_model = RollingModel::cdt, it.rolling_friction = 0.1, it.rolling_stiffness = 1.0; },
+      [](Interaction& it) {
+        it.rolling_model = RollingModel::cdt, it.rolling_friction = 0.1, it.rolling_stiffness = 1.0;
+      },
       "rolling_stiffness"));
   EXPECT_TRUE(refused(
-      [](Interaction& it) { it.rolling_model = RollingModel::cdt, it.rolling_friction = 0.1, it.rolling_damping = 0.3; },
+      [](Interaction& it) {
+        it.rolling_model = RollingModel::cdt, it.rolling_friction = 0.1, it.rolling_damping = 0.3;
+      },
       "rolling_damping"));
   EXPECT_TRUE(refused([](Interaction& it) { it.cohesion_energy_density = 1e4; }, "cohesion_energy_density"));
   EXPECT_TRUE(refused(
@@ -1250,7 +1264,8 @@ TEST(SubModelApi, MissingRequiredParameterRefused) {
   EXPECT_TRUE(refused([](Interaction& it) { it.cohesion_model = CohesionModel::dmt; }, {"surface_energy"}));
   EXPECT_TRUE(refused([](Interaction& it) { it.normal_model = NormalModel::hooke; },
                       {"normal_stiffness", "characteristic_velocity"}));
-  EXPECT_TRUE(refused([](Interaction& it) { it.tangential_model = TangentialModel::linear; }, {"tangential_stiffness"}));
+  EXPECT_TRUE(
+      refused([](Interaction& it) { it.tangential_model = TangentialModel::linear; }, {"tangential_stiffness"}));
   // The default k_t = 2/7 k_n needs a given k_n (docs/method.md), not one derived per contact
   // from characteristic_velocity.
   EXPECT_TRUE(refused(

@@ -62,8 +62,8 @@ inline Pairs check_against_brute(BroadPhase& bp, const std::vector<Aabb>& boxes,
   Pairs all = got;
   std::sort(all.begin(), all.end());
   const auto dup = std::adjacent_find(all.begin(), all.end());
-  EXPECT_TRUE(dup == all.end()) << where << ": " << bp.name() << " reported (" << dup->first << ","
-                                << dup->second << ") twice";
+  EXPECT_TRUE(dup == all.end()) << where << ": " << bp.name() << " reported (" << dup->first << "," << dup->second
+                                << ") twice";
   EXPECT_TRUE(all == want) << where << ": " << bp.name() << " found " << got.size() << " pairs, brute force "
                            << want.size() << "; missed " << missing_from(want, all) << "; extra "
                            << missing_from(all, want);
@@ -166,8 +166,8 @@ inline void touching_lattice(const Factory& make, bool sorted) {
         const Vec3 lo(x(i), x(j), x(l));
         const Vec3 hi(x(i + 1), x(j + 1), x(l + 1));
         touching.push_back(Aabb{lo, hi});
-        apart.push_back(Aabb{lo, Vec3(std::nextafter(hi[0], 0.0), std::nextafter(hi[1], 0.0),
-                                      std::nextafter(hi[2], 0.0))});
+        apart.push_back(
+            Aabb{lo, Vec3(std::nextafter(hi[0], 0.0), std::nextafter(hi[1], 0.0), std::nextafter(hi[2], 0.0))});
       }
   auto bp = make();
   const Pairs got = check_against_brute(*bp, touching, "touching lattice", sorted);
@@ -184,7 +184,8 @@ inline void identical_and_point_boxes(const Factory& make, bool sorted) {
   const int n = 40;
   std::vector<Aabb> same(n, Aabb{Vec3(0.3, -0.2, 5.0), Vec3(0.7, 0.1, 5.5)});
   auto bp = make();
-  EXPECT_EQ(check_against_brute(*bp, same, "identical boxes", sorted).size(), static_cast<std::size_t>(n * (n - 1) / 2));
+  EXPECT_EQ(check_against_brute(*bp, same, "identical boxes", sorted).size(),
+            static_cast<std::size_t>(n * (n - 1) / 2));
   std::vector<Aabb> points(n, Aabb{Vec3(2.5, 2.5, 2.5), Vec3(2.5, 2.5, 2.5)});
   auto bp2 = make();
   EXPECT_EQ(check_against_brute(*bp2, points, "point boxes", sorted).size(), static_cast<std::size_t>(n * (n - 1) / 2));
@@ -204,7 +205,8 @@ inline void degenerate_boxes_among_others(const Factory& make, bool sorted) {
     if (k % 2 == 0)
       p = other.upper;  // on a corner
     else
-      p = Vec3(other.lower[0], other.lower[1] + unit(rng) * (other.upper[1] - other.lower[1]), other.upper[2]);  // on an edge
+      p = Vec3(other.lower[0], other.lower[1] + unit(rng) * (other.upper[1] - other.lower[1]),
+               other.upper[2]);  // on an edge
     boxes[k] = Aabb{p, p};
   }
   for (std::size_t k = 1; k < boxes.size(); k += 11) boxes[k].upper[k % 3] = boxes[k].lower[k % 3];  // flat boxes

@@ -14,11 +14,17 @@ using namespace clumpdem;
 
 PYBIND11_MODULE(_bullet, m) {
   m.doc() = "clumpdem: Bullet broadphases (private; loaded by clumpdem._core on first use)";
-  m.def("make_broadphase", [](const std::string& name) {
-    std::unique_ptr<BroadPhase> bp;
-    if (name == "bullet" || name == "bullet_dbvt") bp = std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::dbvt);
-    else if (name == "bullet_sap") bp = std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
-    else fail("not a Bullet broadphase: '", name, "'");
-    return handoff::give(std::move(bp), handoff::broadphase);
-  }, py::arg("name"), "A capsule owning a new BroadPhase (std::unique_ptr) of that name, for clumpdem._core.");
+  m.def(
+      "make_broadphase",
+      [](const std::string& name) {
+        std::unique_ptr<BroadPhase> bp;
+        if (name == "bullet" || name == "bullet_dbvt")
+          bp = std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::dbvt);
+        else if (name == "bullet_sap")
+          bp = std::make_unique<BulletBroadPhase>(BulletBroadPhase::Kind::sweep_and_prune);
+        else
+          fail("not a Bullet broadphase: '", name, "'");
+        return handoff::give(std::move(bp), handoff::broadphase);
+      },
+      py::arg("name"), "A capsule owning a new BroadPhase (std::unique_ptr) of that name, for clumpdem._core.");
 }

@@ -15,14 +15,20 @@ using namespace clumpdem;
 
 PYBIND11_MODULE(_hdf5, m) {
   m.doc() = "clumpdem: HDF5 writer and template files (private; loaded by clumpdem._core on first use)";
-  m.def("make_writer", [](const std::string& path) {
-    // Creates (or truncates) the file now: a bad path fails here, before the run.
-    return handoff::give(std::shared_ptr<Writer>(std::make_shared<Hdf5Writer>(path)), handoff::writer);
-  }, py::arg("path"), "A capsule owning a new Hdf5Writer (std::shared_ptr<Writer>) writing to path.");
-  m.def("load_template", [](const std::string& path) {
-    return handoff::give(load_template(path), handoff::template_);
-  }, py::arg("path"), "A capsule owning the template (std::shared_ptr<const Template>) read from path.");
-  m.def("save_template", [](const py::capsule& t, const std::string& path) {
-    save_template(*handoff::take<std::shared_ptr<const Template>>(t, handoff::template_), path);
-  }, py::arg("template"), py::arg("path"), "Writes the template of a capsule (as load_template gives) to path.");
+  m.def(
+      "make_writer",
+      [](const std::string& path) {
+        // Creates (or truncates) the file now: a bad path fails here, before the run.
+        return handoff::give(std::shared_ptr<Writer>(std::make_shared<Hdf5Writer>(path)), handoff::writer);
+      },
+      py::arg("path"), "A capsule owning a new Hdf5Writer (std::shared_ptr<Writer>) writing to path.");
+  m.def(
+      "load_template", [](const std::string& path) { return handoff::give(load_template(path), handoff::template_); },
+      py::arg("path"), "A capsule owning the template (std::shared_ptr<const Template>) read from path.");
+  m.def(
+      "save_template",
+      [](const py::capsule& t, const std::string& path) {
+        save_template(*handoff::take<std::shared_ptr<const Template>>(t, handoff::template_), path);
+      },
+      py::arg("template"), py::arg("path"), "Writes the template of a capsule (as load_template gives) to path.");
 }

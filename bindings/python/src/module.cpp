@@ -50,8 +50,7 @@ py::array_t<T> to_array_1d(const std::vector<T>& v) {
 
 // (n x 3) array-like to centres; clear error on a wrong shape.
 std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 2 || a.shape(1) != 3)
-    fail("sphere centres must be an (n, 3) array (got ", a.ndim(), " dimensions)");
+  if (a.ndim() != 2 || a.shape(1) != 3) fail("sphere centres must be an (n, 3) array (got ", a.ndim(), " dimensions)");
   std::vector<Vec3> out(a.shape(0));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
   return out;
@@ -79,9 +78,9 @@ std::unique_ptr<BroadPhase> make_broadphase(const std::string& name) {
 
 // The broadphase names this build knows (first: the World's default).
 std::vector<std::string> broadphase_names() {
-  return {"bullet", "bullet_sap", "grid",
+  return {"bullet",     "bullet_sap", "grid",
 #ifdef CLUMPDEM_HAVE_ODE
-          "ode", "ode_sap",
+          "ode",        "ode_sap",
 #endif
           "brute_force"};
 }
@@ -91,7 +90,8 @@ std::vector<std::string> broadphase_names() {
 // of its size and the boxes themselves (as boxes move between neighbour rebuilds; a back end
 // that keeps state pays for the updates), GIL released. Returns (seconds per call, pairs of
 // the boxes as given).
-py::tuple time_broadphase(const std::string& name, const py::array_t<double, py::array::c_style | py::array::forcecast>& lower,
+py::tuple time_broadphase(const std::string& name,
+                          const py::array_t<double, py::array::c_style | py::array::forcecast>& lower,
                           const py::array_t<double, py::array::c_style | py::array::forcecast>& upper, int repeats) {
   if (lower.ndim() != 2 || lower.shape(1) != 3 || upper.ndim() != 2 || upper.shape(1) != 3 ||
       lower.shape(0) != upper.shape(0))
@@ -104,7 +104,8 @@ py::tuple time_broadphase(const std::string& name, const py::array_t<double, py:
     return static_cast<double>(state >> 11) * 0x1.0p-52 - 1.0;
   };
   for (py::ssize_t i = 0; i < lower.shape(0); ++i) {
-    boxes[i] = Aabb{Vec3(lower.at(i, 0), lower.at(i, 1), lower.at(i, 2)), Vec3(upper.at(i, 0), upper.at(i, 1), upper.at(i, 2))};
+    boxes[i] = Aabb{Vec3(lower.at(i, 0), lower.at(i, 1), lower.at(i, 2)),
+                    Vec3(upper.at(i, 0), upper.at(i, 1), upper.at(i, 2))};
     const Vec3 d = 0.02 * (boxes[i].upper - boxes[i].lower).cwiseProduct(Vec3(unit(), unit(), unit()));
     moved[i] = Aabb{boxes[i].lower + d, boxes[i].upper + d};
   }
@@ -127,14 +128,20 @@ BuildOptions build_options(double sparsity, const std::string& algorithm, int ma
                            const std::string& mass_from, int mass_accuracy) {
   BuildOptions o;
   o.placement.sparsity = sparsity;
-  if (algorithm == "medial") o.placement.algorithm = PlacementOptions::Algorithm::medial;
-  else if (algorithm == "surface") o.placement.algorithm = PlacementOptions::Algorithm::surface;
-  else fail("unknown algorithm '", algorithm, "' (choose 'medial' or 'surface')");
+  if (algorithm == "medial")
+    o.placement.algorithm = PlacementOptions::Algorithm::medial;
+  else if (algorithm == "surface")
+    o.placement.algorithm = PlacementOptions::Algorithm::surface;
+  else
+    fail("unknown algorithm '", algorithm, "' (choose 'medial' or 'surface')");
   o.placement.max_spheres = max_spheres;
   o.placement.target_volume_error = target_volume_error;
-  if (mass_from == "solid") o.mass_source = BuildOptions::MassSource::solid;
-  else if (mass_from == "union") o.mass_source = BuildOptions::MassSource::union_of_spheres;
-  else fail("unknown mass_from '", mass_from, "' (choose 'solid' or 'union')");
+  if (mass_from == "solid")
+    o.mass_source = BuildOptions::MassSource::solid;
+  else if (mass_from == "union")
+    o.mass_source = BuildOptions::MassSource::union_of_spheres;
+  else
+    fail("unknown mass_from '", mass_from, "' (choose 'solid' or 'union')");
   o.mass_accuracy = mass_accuracy;
   o.placement.validate();
   return o;
@@ -179,13 +186,13 @@ py::dict report_dict(const Template& t) {
   return d;
 }
 
-
 // World.set_interaction(a, b, **keywords): every keyword from the registration table
 // (contact_models.hpp), so that the names, defaults and messages are the C++ ones.
 void set_interaction(World& w, const Material& a, const Material& b, const py::kwargs& kwargs) {
   std::map<std::string, py::object> given;
   for (const auto& item : kwargs)
-    if (!item.second.is_none()) given[py::cast<std::string>(item.first)] = py::reinterpret_borrow<py::object>(item.second);
+    if (!item.second.is_none())
+      given[py::cast<std::string>(item.first)] = py::reinterpret_borrow<py::object>(item.second);
   auto number = [&](const std::string& name) {
     try {
       return py::cast<double>(given.at(name));
@@ -209,8 +216,9 @@ void set_interaction(World& w, const Material& a, const Material& b, const py::k
     clamp = py::cast<bool>(given.at("clamp_normal_force"));
     given.erase("clamp_normal_force");
   }
-  Interaction it = given.count("restitution") ? Interaction::from_restitution(take("restitution"), friction, zt, clamp)
-                                              : Interaction::from_damping_ratio(take("damping_ratio"), friction, zt, clamp);
+  Interaction it = given.count("restitution")
+                       ? Interaction::from_restitution(take("restitution"), friction, zt, clamp)
+                       : Interaction::from_damping_ratio(take("damping_ratio"), friction, zt, clamp);
   for (const char* kind : contact_model_kinds()) {
     const std::string key = std::string(kind) + "_model";
     if (!given.count(key)) continue;
@@ -277,16 +285,17 @@ PYBIND11_MODULE(_core, m) {
         "description, source, history (doubles per contact) and parameters (name, unit, default, min, max, "
         "min_open, required, description).");
   m.def("broadphase_names", &broadphase_names, "Broadphase names World(broadphase=...) accepts in this build.");
-  m.def("time_broadphase", &time_broadphase, py::arg("name"), py::arg("lower"), py::arg("upper"), py::arg("repeats") = 10,
-        "Benchmark helper: seconds per find_pairs call of broadphase `name` on the (n, 3) box corners, and the pair count.");
+  m.def("time_broadphase", &time_broadphase, py::arg("name"), py::arg("lower"), py::arg("upper"),
+        py::arg("repeats") = 10,
+        "Benchmark helper: seconds per find_pairs call of broadphase `name` on the (n, 3) box corners, and the pair "
+        "count.");
 
   // --- Material ---------------------------------------------------------------------------
   py::class_<Material>(m, "Material", "An elastic material (SI units). Copies are the same material.")
       .def(py::init([](double young_modulus, double poisson_ratio, double density, const std::string& name) {
              return Material::make(young_modulus, poisson_ratio, density, name);
            }),
-           py::kw_only(), py::arg("young_modulus"), py::arg("poisson_ratio"), py::arg("density"),
-           py::arg("name") = "")
+           py::kw_only(), py::arg("young_modulus"), py::arg("poisson_ratio"), py::arg("density"), py::arg("name") = "")
       .def_static("rigid", &Material::rigid, py::arg("name") = "",
                   "A rigid wall material (infinite Young's modulus): E* and G* are the sphere's alone.")
       .def_readonly("young_modulus", &Material::young_modulus, "Pa")
@@ -299,20 +308,23 @@ PYBIND11_MODULE(_core, m) {
       .def("__eq__", [](const Material& a, const Material& b) { return a.id == b.id; })
       .def("__hash__", [](const Material& a) { return a.id; })
       .def("__repr__", [](const Material& a) {
-        return "Material(name='" + a.name + "', young_modulus=" + py::repr(py::float_(a.young_modulus)).cast<std::string>() +
+        return "Material(name='" + a.name +
+               "', young_modulus=" + py::repr(py::float_(a.young_modulus)).cast<std::string>() +
                ", poisson_ratio=" + py::repr(py::float_(a.poisson_ratio)).cast<std::string>() +
                ", density=" + py::repr(py::float_(a.density)).cast<std::string>() + ")";
       });
 
   // --- Template ---------------------------------------------------------------------------
-  py::class_<Template, std::shared_ptr<Template>>(m, "Template",
-      "A clump template: member spheres in the principal frame (origin at the centre of mass).")
-      .def_static("sphere",
+  py::class_<Template, std::shared_ptr<Template>>(
+      m, "Template", "A clump template: member spheres in the principal frame (origin at the centre of mass).")
+      .def_static(
+          "sphere",
           [](double radius, const Material& material) {
             return std::const_pointer_cast<Template>(Template::sphere(radius, material));
           },
           py::kw_only(), py::arg("radius"), py::arg("material"), "A single sphere of `radius` (m).")
-      .def_static("from_spheres",
+      .def_static(
+          "from_spheres",
           [](py::array_t<double, py::array::c_style | py::array::forcecast> centers, std::vector<double> radii,
              const Material& material, std::optional<double> mass, std::optional<Vec3> center_of_mass,
              std::optional<Mat3> inertia, int mass_accuracy, const std::string& mass_from) {
@@ -321,8 +333,9 @@ PYBIND11_MODULE(_core, m) {
             if (user) {
               // User-given mass properties: all three.
               if (!mass || !center_of_mass || !inertia)
-                fail("from_spheres needs all of mass=, center_of_mass= and inertia= (3x3 about the centre of mass, "
-                     "in the frame of the centres), or none of them for the union of the spheres");
+                fail(
+                    "from_spheres needs all of mass=, center_of_mass= and inertia= (3x3 about the centre of mass, "
+                    "in the frame of the centres), or none of them for the union of the spheres");
               MassProperties mp;
               mp.mass = *mass;
               mp.center_of_mass = *center_of_mass;
@@ -346,91 +359,117 @@ PYBIND11_MODULE(_core, m) {
           "Member spheres (n, 3) m and radii (n) m in any frame. With mass= (kg), center_of_mass= (m) and "
           "inertia= (3x3, kg m^2, about the centre of mass) in that frame, those are used; without them, the mass "
           "properties of the union of the spheres, integrated at mass_accuracy (the paper's h).")
-      .def_static("from_voxels",
+      .def_static(
+          "from_voxels",
           [](const py::array& occupancy, double voxel_size, const Material& material, Vec3 origin, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
              int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             return build(solid_from_voxels(grid_from_array(occupancy, voxel_size, origin)), material, o);
           },
           py::arg("occupancy"), py::kw_only(), py::arg("voxel_size"), py::arg("material"),
-          py::arg("origin") = Vec3::Zero(), py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          py::arg("origin") = Vec3::Zero(), py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial",
+          py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid",
+          py::arg("mass_accuracy") = 7,
           "A clump filling a 3-D occupancy array (nonzero = solid; axis 0 along x), voxels of voxel_size m.")
-      .def_static("from_mesh",
+      .def_static(
+          "from_mesh",
           [](const std::string& path, const Material& material, int dim, double scale, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
              int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             TriangleMesh mesh = TriangleMesh::read(path);
             if (!(scale > 0.0) || !std::isfinite(scale)) fail("scale must be positive and finite (got ", scale, ")");
             for (Vec3& v : mesh.vertices) v *= scale;
             return build(solid_from_mesh(mesh, dim, path), material, o);
           },
-          py::arg("path"), py::kw_only(), py::arg("material"), py::arg("dim") = 16, py::arg("scale") = 1.0, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          py::arg("path"), py::kw_only(), py::arg("material"), py::arg("dim") = 16, py::arg("scale") = 1.0,
+          py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0,
+          py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
           "A clump from a closed triangle mesh (STL ASCII/binary, OBJ), voxelised with dim voxels along its "
           "largest extent; coordinates times scale give metres.")
-      .def_static("ellipsoid",
+      .def_static(
+          "ellipsoid",
           [](Vec3 semi_axes, const Material& material, int dim, double sparsity, const std::string& algorithm,
              int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             return build(solid_from_shape(Shape::ellipsoid(semi_axes), dim), material, o);
           },
-          py::kw_only(), py::arg("semi_axes"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
-      .def_static("box",
+          py::kw_only(), py::arg("semi_axes"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
+          py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+      .def_static(
+          "box",
           [](Vec3 edges, const Material& material, int dim, double sparsity, const std::string& algorithm,
              int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             return build(solid_from_shape(Shape::box(edges), dim), material, o);
           },
-          py::kw_only(), py::arg("edges"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
-      .def_static("cylinder",
+          py::kw_only(), py::arg("edges"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
+          py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+      .def_static(
+          "cylinder",
           [](double radius, double length, const Material& material, int dim, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
              int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             return build(solid_from_shape(Shape::cylinder(radius, length), dim), material, o);
           },
-          py::kw_only(), py::arg("radius"), py::arg("length"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          py::kw_only(), py::arg("radius"), py::arg("length"), py::arg("material"), py::arg("dim") = 16,
+          py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0,
+          py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
           "Axis along z.")
-      .def_static("sphere_clump",
+      .def_static(
+          "sphere_clump",
           [](double radius, const Material& material, int dim, double sparsity, const std::string& algorithm,
              int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
-                                                 mass_accuracy);
+            const BuildOptions o =
+                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
             return build(solid_from_shape(Shape::sphere(radius), dim), material, o);
           },
-          py::kw_only(), py::arg("radius"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          py::kw_only(), py::arg("radius"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
+          py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
           "A clump approximating a sphere (the paper's P(dim, sparsity)).")
-      .def_static("load",
+      .def_static(
+          "load",
           [](const std::string& path) {
-            return std::const_pointer_cast<Template>(handoff::take<TemplatePtr>(
-                handoff::plugin("_hdf5").attr("load_template")(path), handoff::template_));
+            return std::const_pointer_cast<Template>(
+                handoff::take<TemplatePtr>(handoff::plugin("_hdf5").attr("load_template")(path), handoff::template_));
           },
           py::arg("path"), "Reads a template file written by save().")
-      .def("save",
+      .def(
+          "save",
           [](const std::shared_ptr<Template>& t, const std::string& path) {
             handoff::plugin("_hdf5").attr("save_template")(handoff::give(TemplatePtr(t), handoff::template_), path);
           },
           py::arg("path"))
-      .def("export_yade", [](const Template& t, const std::string& path) { write_yade_clumps(t, path); },
-           py::arg("path"), "Member spheres for YADE's ymport.textClumps (x y z r clumpId).")
-      .def("export_liggghts", [](const Template& t, const std::string& path) { write_liggghts_multisphere(t, path); },
-           py::arg("path"), "Member spheres for LIGGGHTS' fix particletemplate/multisphere (x y z r).")
+      .def(
+          "export_yade", [](const Template& t, const std::string& path) { write_yade_clumps(t, path); },
+          py::arg("path"), "Member spheres for YADE's ymport.textClumps (x y z r clumpId).")
+      .def(
+          "export_liggghts", [](const Template& t, const std::string& path) { write_liggghts_multisphere(t, path); },
+          py::arg("path"), "Member spheres for LIGGGHTS' fix particletemplate/multisphere (x y z r).")
       .def("report", &report_dict, "Quality report: volumes, errors, surface deviation, smoothness, time.")
       .def_property_readonly("provenance", &Template::provenance, "source, algorithm, parameters")
-      .def_property_readonly("volume", [](const Template& t) {
-        return t.report().valid ? t.report().clump_volume : t.mass() / t.material().density; },
-        "m^3: the union's integrated volume for generated templates, else mass / density")
+      .def_property_readonly(
+          "volume",
+          [](const Template& t) {
+            return t.report().valid ? t.report().clump_volume : t.mass() / t.material().density;
+          },
+          "m^3: the union's integrated volume for generated templates, else mass / density")
       .def_property_readonly("n_spheres", &Template::n_spheres)
-      .def_property_readonly("sphere_centers", [](const Template& t) { return to_array(t.sphere_centers()); },
-                             "(n, 3) m, principal frame (copy)")
-      .def_property_readonly("sphere_radii", [](const Template& t) { return to_array_1d(t.sphere_radii()); },
-                             "(n) m (copy)")
+      .def_property_readonly(
+          "sphere_centers", [](const Template& t) { return to_array(t.sphere_centers()); },
+          "(n, 3) m, principal frame (copy)")
+      .def_property_readonly(
+          "sphere_radii", [](const Template& t) { return to_array_1d(t.sphere_radii()); }, "(n) m (copy)")
       .def_property_readonly("mass", &Template::mass, "kg")
       .def_property_readonly("principal_inertia", &Template::principal_inertia, "(3) kg m^2")
       .def_property_readonly("input_rotation", &Template::input_rotation,
@@ -455,7 +494,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("vector_kernels", &World::vector_kernels,
                      "whether plain spheres may use the AVX-512/AVX2 kernels (same results bit for bit)")
       .def_property_readonly_static("vector_kernel_isa", [](py::object) { return World::vector_kernel_isa(); })
-      .def_property_readonly("stage_times",
+      .def_property_readonly(
+          "stage_times",
           [](const World& w) {
             const World::StageTimes& t = w.stage_times();
             py::dict d;
@@ -477,7 +517,8 @@ PYBIND11_MODULE(_core, m) {
            "docs/method.md \"Contact sub-models\"). A keyword given as None takes its default.")
       .def("add_plane", &World::add_plane, py::kw_only(), py::arg("point"), py::arg("normal"), py::arg("material"))
       .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
-      .def("add_body",
+      .def(
+          "add_body",
           [](World& w, const std::shared_ptr<Template>& t, Vec3 position, Quat orientation, Vec3 velocity,
              Vec3 angular_velocity) { return w.add_body(t, position, orientation, velocity, angular_velocity); },
           py::arg("template"), py::kw_only(), py::arg("position"), py::arg("orientation") = quat_identity(),
@@ -493,7 +534,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("skin", &World::skin, "Verlet skin, m (0: 0.2 x the smallest radius)")
       .def_property_readonly("stability_bound", &World::stability_bound, "s")
       .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })
-      .def("record",
+      .def(
+          "record",
           [](World& w, const std::string& path, double every) {
             w.add_writer(handoff::take<std::shared_ptr<Writer>>(handoff::plugin("_hdf5").attr("make_writer")(path),
                                                                 handoff::writer),
@@ -513,64 +555,75 @@ PYBIND11_MODULE(_core, m) {
                              "sphere-sphere pairs in the neighbour list (distance tests per step)")
       .def_property_readonly("wall_pair_candidates", &World::wall_pair_candidates,
                              "sphere-wall pairs in the neighbour list (distance tests per step)")
-      .def_property_readonly("body_position", [](const World& w) { return to_array(w.body_position()); },
-                             "(N, 3) m, centres of mass (copy)")
-      .def_property_readonly("body_orientation", [](const World& w) { return to_array(w.body_orientation()); },
-                             "(N, 4) (w, x, y, z), principal frame to world (copy)")
-      .def_property_readonly("body_velocity", [](const World& w) { return to_array(w.body_velocity()); },
-                             "(N, 3) m/s (copy)")
-      .def_property_readonly("body_angular_velocity",
-                             [](const World& w) { return to_array(w.body_angular_velocity()); },
-                             "(N, 3) rad/s, world frame (copy)")
-      .def_property_readonly("body_angular_momentum",
-                             [](const World& w) { return to_array(w.body_angular_momentum()); },
-                             "(N, 3) kg m^2/s, world frame, about the centre of mass (copy)")
-      .def_property_readonly("body_force", [](const World& w) { return to_array(w.body_force()); }, "(N, 3) N (copy)")
-      .def_property_readonly("body_torque", [](const World& w) { return to_array(w.body_torque()); }, "(N, 3) N m (copy)")
+      .def_property_readonly(
+          "body_position", [](const World& w) { return to_array(w.body_position()); },
+          "(N, 3) m, centres of mass (copy)")
+      .def_property_readonly(
+          "body_orientation", [](const World& w) { return to_array(w.body_orientation()); },
+          "(N, 4) (w, x, y, z), principal frame to world (copy)")
+      .def_property_readonly(
+          "body_velocity", [](const World& w) { return to_array(w.body_velocity()); }, "(N, 3) m/s (copy)")
+      .def_property_readonly(
+          "body_angular_velocity", [](const World& w) { return to_array(w.body_angular_velocity()); },
+          "(N, 3) rad/s, world frame (copy)")
+      .def_property_readonly(
+          "body_angular_momentum", [](const World& w) { return to_array(w.body_angular_momentum()); },
+          "(N, 3) kg m^2/s, world frame, about the centre of mass (copy)")
+      .def_property_readonly(
+          "body_force", [](const World& w) { return to_array(w.body_force()); }, "(N, 3) N (copy)")
+      .def_property_readonly(
+          "body_torque", [](const World& w) { return to_array(w.body_torque()); }, "(N, 3) N m (copy)")
       .def_property_readonly("body_template", [](const World& w) { return to_array_1d(w.body_template()); })
-      .def_property_readonly("sphere_position", [](const World& w) { return to_array(w.sphere_position()); },
-                             "(S, 3) m (copy)")
+      .def_property_readonly(
+          "sphere_position", [](const World& w) { return to_array(w.sphere_position()); }, "(S, 3) m (copy)")
       .def_property_readonly("sphere_radius", [](const World& w) { return to_array_1d(w.sphere_radius()); })
       .def_property_readonly("sphere_body", [](const World& w) { return to_array_1d(w.sphere_body()); })
       .def("kinetic_energy", &World::kinetic_energy, "J")
       .def("potential_energy", &World::potential_energy, "J")
-      .def("contacts", [](const World& w) {
-        // Arrays of the active contacts: body (K, 2), sphere (K, 2), wall (K), point, normal, force (K, 3), overlap (K).
-        const auto cs = w.contacts();
-        const py::ssize_t k = static_cast<py::ssize_t>(cs.size());
-        py::array_t<int> body({k, py::ssize_t(2)}), sphere({k, py::ssize_t(2)}), wall(k);
-        py::array_t<double> point({k, py::ssize_t(3)}), normal({k, py::ssize_t(3)}), force({k, py::ssize_t(3)}),
-            overlap(k), rolling({k, py::ssize_t(3)}), twisting({k, py::ssize_t(3)}), cohesion(k);
-        auto rl = rolling.mutable_unchecked<2>(), tw = twisting.mutable_unchecked<2>();
-        auto co = cohesion.mutable_unchecked<1>();
-        auto b = body.mutable_unchecked<2>(), s = sphere.mutable_unchecked<2>();
-        auto wl = wall.mutable_unchecked<1>();
-        auto p = point.mutable_unchecked<2>(), n = normal.mutable_unchecked<2>(), f = force.mutable_unchecked<2>();
-        auto o = overlap.mutable_unchecked<1>();
-        for (py::ssize_t i = 0; i < k; ++i) {
-          const ContactRecord& c = cs[i];
-          b(i, 0) = c.body_a, b(i, 1) = c.body_b, s(i, 0) = c.sphere_a, s(i, 1) = c.sphere_b, wl(i) = c.wall;
-          o(i) = c.overlap;
-          co(i) = c.cohesion_force;
-          for (int d = 0; d < 3; ++d) p(i, d) = c.point[d], n(i, d) = c.normal[d], f(i, d) = c.force[d];
-          for (int d = 0; d < 3; ++d) rl(i, d) = c.rolling_torque[d], tw(i, d) = c.twisting_torque[d];
-        }
-        py::dict out;
-        out["body"] = body, out["sphere"] = sphere, out["wall"] = wall, out["point"] = point;
-        out["normal"] = normal, out["overlap"] = overlap, out["force"] = force;
-        out["rolling_torque"] = rolling, out["twisting_torque"] = twisting, out["cohesion_force"] = cohesion;
-        return out;
-      }, "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
-         "(on body a) (K, 3), overlap (K), rolling_torque and twisting_torque (couples on body a, K x 3), "
-         "cohesion_force (the cohesive part of the normal force, K).")
+      .def(
+          "contacts",
+          [](const World& w) {
+            // Arrays of the active contacts: body (K, 2), sphere (K, 2), wall (K), point, normal, force (K, 3), overlap
+            // (K).
+            const auto cs = w.contacts();
+            const py::ssize_t k = static_cast<py::ssize_t>(cs.size());
+            py::array_t<int> body({k, py::ssize_t(2)}), sphere({k, py::ssize_t(2)}), wall(k);
+            py::array_t<double> point({k, py::ssize_t(3)}), normal({k, py::ssize_t(3)}), force({k, py::ssize_t(3)}),
+                overlap(k), rolling({k, py::ssize_t(3)}), twisting({k, py::ssize_t(3)}), cohesion(k);
+            auto rl = rolling.mutable_unchecked<2>(), tw = twisting.mutable_unchecked<2>();
+            auto co = cohesion.mutable_unchecked<1>();
+            auto b = body.mutable_unchecked<2>(), s = sphere.mutable_unchecked<2>();
+            auto wl = wall.mutable_unchecked<1>();
+            auto p = point.mutable_unchecked<2>(), n = normal.mutable_unchecked<2>(), f = force.mutable_unchecked<2>();
+            auto o = overlap.mutable_unchecked<1>();
+            for (py::ssize_t i = 0; i < k; ++i) {
+              const ContactRecord& c = cs[i];
+              b(i, 0) = c.body_a, b(i, 1) = c.body_b, s(i, 0) = c.sphere_a, s(i, 1) = c.sphere_b, wl(i) = c.wall;
+              o(i) = c.overlap;
+              co(i) = c.cohesion_force;
+              for (int d = 0; d < 3; ++d) p(i, d) = c.point[d], n(i, d) = c.normal[d], f(i, d) = c.force[d];
+              for (int d = 0; d < 3; ++d) rl(i, d) = c.rolling_torque[d], tw(i, d) = c.twisting_torque[d];
+            }
+            py::dict out;
+            out["body"] = body, out["sphere"] = sphere, out["wall"] = wall, out["point"] = point;
+            out["normal"] = normal, out["overlap"] = overlap, out["force"] = force;
+            out["rolling_torque"] = rolling, out["twisting_torque"] = twisting, out["cohesion_force"] = cohesion;
+            return out;
+          },
+          "Active contacts: body/sphere (K, 2) (-1 for a wall), wall (K), point, normal (into body a), force "
+          "(on body a) (K, 3), overlap (K), rolling_torque and twisting_torque (couples on body a, K x 3), "
+          "cohesion_force (the cohesive part of the normal force, K).")
       .def("state_hash", &World::state_hash,
            "64-bit hash of the bits of the dynamic state (bodies and contact history): equal hashes, equal runs")
-      .def("contact_counts", [](const World& w) {
-        const ContactCounts c = w.count_contacts();
-        py::dict out;
-        out["sphere_sphere"] = c.sphere_sphere;
-        out["sphere_wall"] = c.sphere_wall;
-        return out;
-      }, "Numbers of active contacts, without building contacts()'s arrays: sphere_sphere (sphere pairs of two "
-         "different bodies), sphere_wall.");
+      .def(
+          "contact_counts",
+          [](const World& w) {
+            const ContactCounts c = w.count_contacts();
+            py::dict out;
+            out["sphere_sphere"] = c.sphere_sphere;
+            out["sphere_wall"] = c.sphere_wall;
+            return out;
+          },
+          "Numbers of active contacts, without building contacts()'s arrays: sphere_sphere (sphere pairs of two "
+          "different bodies), sphere_wall.");
 }

@@ -45,10 +45,10 @@ struct ContactInput {
   double e_star, g_star, r_star, m_star;  // effective E*, G* (Pa), R* (m), m* (kg)
   double zeta_n, zeta_t, friction;        // damping ratios and Coulomb mu
   bool clamp_normal_force;
-  double overlap;       // d_n > 0, m
-  Vec3 normal;          // unit normal from i to j
-  Vec3 velocity;        // velocity of j's surface relative to i's at the contact point, m/s
-  double dt;            // time step, s
+  double overlap;  // d_n > 0, m
+  Vec3 normal;     // unit normal from i to j
+  Vec3 velocity;   // velocity of j's surface relative to i's at the contact point, m/s
+  double dt;       // time step, s
   // sqrt(4 G* / E*) = sqrt(S_t / S_n), when the caller has it precomputed (> 0); else formed here.
   double tangential_root_ratio = 0.0;
 };
@@ -76,18 +76,18 @@ PairLaw compile_law(const Material& a, const Material& b, const Interaction& int
 
 // One contact of the pair (i, j), n from i to j.
 struct ContactKinematics {
-  double overlap = 0.0;                   // d, m (< 0 only for a JKR contact held in tension)
-  Vec3 normal = Vec3::UnitZ();            // n, unit, from i to j
-  Vec3 velocity = Vec3::Zero();           // j's surface relative to i's at the contact point, m/s
-  Vec3 angular_velocity = Vec3::Zero();   // omega_j - omega_i, rad/s
+  double overlap = 0.0;                  // d, m (< 0 only for a JKR contact held in tension)
+  Vec3 normal = Vec3::UnitZ();           // n, unit, from i to j
+  Vec3 velocity = Vec3::Zero();          // j's surface relative to i's at the contact point, m/s
+  Vec3 angular_velocity = Vec3::Zero();  // omega_j - omega_i, rad/s
   // The same from the half-step angular momenta (cdt, epsd; docs/method.md); NaN: as above.
   Vec3 half_step_angular_velocity = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  double r_star = 0.0, m_star = 0.0;      // R* (m), m* (kg)
-  double contact_area = 0.0;              // area of the intersection circle, m^2 (sjkr)
-  double inv_inertia_sum = 0.0;           // 1/I_i + 1/I_j, 1/(kg m^2) (cdt's limit)
-  double rolling_inertia = 0.0;           // I_r, kg m^2 (epsd's viscous part)
-  bool touching_before = false;           // the pair touched at the last evaluation (JKR)
-  double dt = 0.0;                        // s
+  double r_star = 0.0, m_star = 0.0;  // R* (m), m* (kg)
+  double contact_area = 0.0;          // area of the intersection circle, m^2 (sjkr)
+  double inv_inertia_sum = 0.0;       // 1/I_i + 1/I_j, 1/(kg m^2) (cdt's limit)
+  double rolling_inertia = 0.0;       // I_r, kg m^2 (epsd's viscous part)
+  bool touching_before = false;       // the pair touched at the last evaluation (JKR)
+  double dt = 0.0;                    // s
 };
 // Its history: tangential spring (m), epsd spring couple on j (N m), marshall twist (rad).
 struct ContactHistory {
@@ -96,12 +96,12 @@ struct ContactHistory {
   double twisting = 0.0;
 };
 struct ContactResult {
-  bool touching = false;          // false: no force, and the history is reset
-  double normal_force = 0.0;      // signed, along n (positive pushes j away), cohesion included, N
-  double cohesion_force = 0.0;    // the cohesive part of it (<= 0), N
-  Vec3 force = Vec3::Zero();      // total force on j (the opposite on i), N
+  bool touching = false;        // false: no force, and the history is reset
+  double normal_force = 0.0;    // signed, along n (positive pushes j away), cohesion included, N
+  double cohesion_force = 0.0;  // the cohesive part of it (<= 0), N
+  Vec3 force = Vec3::Zero();    // total force on j (the opposite on i), N
   Vec3 rolling_torque = Vec3::Zero(), twisting_torque = Vec3::Zero();  // couples on j, N m
-  bool sliding = false;           // the Coulomb cap was active
+  bool sliding = false;                                                // the Coulomb cap was active
 };
 // Whether the pair is in contact: d > 0, or for jkr d > jkr_break_overlap() when it touched
 // at the last evaluation.

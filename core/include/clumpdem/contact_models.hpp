@@ -28,10 +28,10 @@ struct ContactParameter {
 struct ContactSubModel {
   const char* kind;  // "normal", "damping", "tangential", "rolling", "twisting", "cohesion"
   const char* name;
-  int code;          // the enum value (NormalModel, ...); damping: 0 restitution, 1 ratio
+  int code;  // the enum value (NormalModel, ...); damping: 0 restitution, 1 ratio
   const char* description;
   const char* source;
-  int history;       // doubles of history per contact
+  int history;                          // doubles of history per contact
   std::vector<const char*> parameters;  // names in contact_parameters() it reads
   std::vector<const char*> required;    // those of them that must be > 0 (one of, when several)
 };

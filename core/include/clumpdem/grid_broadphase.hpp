@@ -32,10 +32,10 @@ class GridBroadPhase : public BroadPhase {
   // Scratch of one level of the recursion (kept between calls, so that a call does not take
   // fresh pages: about 64 bytes per box at level 0).
   struct Level {
-    std::vector<int> ids;          // box indices of this level's set (level 0: all, not stored)
-    std::vector<int> small, big;   // box indices of the small and the big boxes
-    std::vector<std::int32_t> start;  // counting sort: first slot of each cell, cells + 1
-    std::vector<int> order;           // box index of each slot
+    std::vector<int> ids;              // box indices of this level's set (level 0: all, not stored)
+    std::vector<int> small, big;       // box indices of the small and the big boxes
+    std::vector<std::int32_t> start;   // counting sort: first slot of each cell, cells + 1
+    std::vector<int> order;            // box index of each slot
     std::vector<double> lo[3], hi[3];  // boxes in slot order (flat, for the pair loops)
     std::vector<double> scratch;
   };

@@ -7,9 +7,9 @@
 namespace clumpdem {
 
 struct MassProperties {
-  double mass = 0.0;                  // kg
-  Vec3 center_of_mass = Vec3::Zero(); // m, in the frame the values are given in
-  Mat3 inertia = Mat3::Zero();        // kg m^2, about the centre of mass, same frame
+  double mass = 0.0;                   // kg
+  Vec3 center_of_mass = Vec3::Zero();  // m, in the frame the values are given in
+  Mat3 inertia = Mat3::Zero();         // kg m^2, about the centre of mass, same frame
 
   // Of a homogeneous solid sphere of radius r (m) and density rho (kg/m^3) centred at c.
   static MassProperties solid_sphere(double radius, double density, const Vec3& center = Vec3::Zero());

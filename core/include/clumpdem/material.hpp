@@ -18,8 +18,7 @@ struct Material {
   std::uint64_t id = 0;
 
   // Validates the values and assigns a fresh id. Throws std::invalid_argument on bad input.
-  static Material make(double young_modulus, double poisson_ratio, double density,
-                       std::string name = "");
+  static Material make(double young_modulus, double poisson_ratio, double density, std::string name = "");
   // A rigid wall material: infinite Young's modulus, so E* and G* are the sphere's alone.
   static Material rigid(std::string name = "");
 

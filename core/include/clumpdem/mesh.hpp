@@ -14,7 +14,7 @@
 namespace clumpdem {
 
 struct TriangleMesh {
-  std::vector<Vec3> vertices;                // m (or the file's units)
+  std::vector<Vec3> vertices;                 // m (or the file's units)
   std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
 
   // By content and extension: STL (ASCII or binary, vertices welded where exactly equal)

@@ -20,10 +20,10 @@ struct PairLaw {
   RollingModel rolling = RollingModel::none;
   TwistingModel twisting = TwistingModel::none;
   CohesionModel cohesion = CohesionModel::none;
-  double e_star = 0.0, g_star = 0.0;  // effective moduli, Pa
-  double zeta_n = 0.0, zeta_t = 0.0;  // damping ratios (for the normal model chosen)
-  double friction = 0.0;              // Coulomb mu
-  double tangential_root_ratio = 0.0; // sqrt(S_t / S_n) = sqrt(4 G* / E*) for hertz + mindlin, else 0
+  double e_star = 0.0, g_star = 0.0;   // effective moduli, Pa
+  double zeta_n = 0.0, zeta_t = 0.0;   // damping ratios (for the normal model chosen)
+  double friction = 0.0;               // Coulomb mu
+  double tangential_root_ratio = 0.0;  // sqrt(S_t / S_n) = sqrt(4 G* / E*) for hertz + mindlin, else 0
   bool clamp_normal_force = false;
   double normal_stiffness = 0.0;         // hooke k_n, N/m (0: from characteristic_velocity per contact)
   double characteristic_velocity = 0.0;  // hooke, m/s

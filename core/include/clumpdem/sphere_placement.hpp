@@ -27,8 +27,8 @@ struct PlacementOptions {
 };
 
 struct SpherePacking {
-  std::vector<Vec3> centers;   // m, frame of the grid (VoxelGrid::origin etc.)
-  std::vector<double> radii;   // m
+  std::vector<Vec3> centers;  // m, frame of the grid (VoxelGrid::origin etc.)
+  std::vector<double> radii;  // m
 };
 
 // Deterministic: the same grid and options give the same spheres in the same order. Every

@@ -52,7 +52,7 @@ class SphereTree {
 
   std::vector<Vec3> centers_;
   std::vector<double> radii_;
-  std::vector<int> order_;  // member indices, grouped by leaf
+  std::vector<int> order_;   // member indices, grouped by leaf
   std::vector<Node> nodes_;  // nodes_[0] is the root
 };
 

@@ -24,16 +24,15 @@ class Template {
   // frame (inertia about the centre of mass). The template moves itself to the principal frame
   // and records the transform (input_rotation, input_center_of_mass).
   static std::shared_ptr<const Template> from_spheres(const std::vector<Vec3>& centers,
-                                                      const std::vector<double>& radii,
-                                                      const Material& material,
+                                                      const std::vector<double>& radii, const Material& material,
                                                       const MassProperties& mass_properties);
 
   // Recreates a stored template exactly: members already in the principal frame, the
   // recorded input transform, provenance and report (used by template files).
   static std::shared_ptr<const Template> restore(const std::vector<Vec3>& body_centers,
                                                  const std::vector<double>& radii, const Material& material,
-                                                 double mass, const Vec3& principal_inertia,
-                                                 const Mat3& input_rotation, const Vec3& input_center_of_mass,
+                                                 double mass, const Vec3& principal_inertia, const Mat3& input_rotation,
+                                                 const Vec3& input_center_of_mass,
                                                  std::map<std::string, std::string> provenance,
                                                  const QualityReport& report);
 
@@ -50,8 +49,8 @@ class Template {
   const std::vector<Vec3>& sphere_centers() const { return centers_; }
   // (n_spheres), m.
   const std::vector<double>& sphere_radii() const { return radii_; }
-  double mass() const { return mass_; }                         // kg
-  const Vec3& principal_inertia() const { return inertia_; }     // (I1, I2, I3), kg m^2
+  double mass() const { return mass_; }                       // kg
+  const Vec3& principal_inertia() const { return inertia_; }  // (I1, I2, I3), kg m^2
   // Body frame to input frame: p_input = input_rotation * p_body + input_center_of_mass.
   const Mat3& input_rotation() const { return input_rotation_; }
   const Vec3& input_center_of_mass() const { return input_com_; }

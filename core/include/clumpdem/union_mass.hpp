@@ -9,8 +9,8 @@
 namespace clumpdem {
 
 struct UnionMassProperties {
-  MassProperties value;        // the estimate, frame of the input centres
-  double volume = 0.0;         // m^3, estimate
+  MassProperties value;  // the estimate, frame of the input centres
+  double volume = 0.0;   // m^3, estimate
   // Guaranteed bounds on the error of the estimate (not just an order of magnitude): the
   // true value differs from the estimate by at most these.
   double volume_error_bound = 0.0;          // m^3
@@ -30,7 +30,7 @@ UnionMassProperties union_mass_properties(const std::vector<Vec3>& centers, cons
 
 // The naive sum of the member spheres' mass properties, overlaps counted as many times as
 // they overlap. For comparison only: never the default anywhere.
-MassProperties naive_sphere_sum_mass_properties(const std::vector<Vec3>& centers,
-                                                const std::vector<double>& radii, double density);
+MassProperties naive_sphere_sum_mass_properties(const std::vector<Vec3>& centers, const std::vector<double>& radii,
+                                                double density);
 
 }  // namespace clumpdem

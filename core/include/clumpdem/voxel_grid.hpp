@@ -30,17 +30,13 @@ struct VoxelGrid {
   static VoxelGrid make(int nx, int ny, int nz, double voxel_size, const Vec3& origin,
                         std::vector<std::uint8_t> occupied);
 
-  std::size_t index(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * ny + j) * nz + k;
-  }
+  std::size_t index(int i, int j, int k) const { return (static_cast<std::size_t>(i) * ny + j) * nz + k; }
   // Occupied? False for indices outside the grid.
   bool at(int i, int j, int k) const {
     return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz && occupied[index(i, j, k)] != 0;
   }
   // Centre of voxel (i, j, k), m.
-  Vec3 center(int i, int j, int k) const {
-    return origin + voxel_size * Vec3(i + 0.5, j + 0.5, k + 0.5);
-  }
+  Vec3 center(int i, int j, int k) const { return origin + voxel_size * Vec3(i + 0.5, j + 0.5, k + 0.5); }
   std::size_t count() const;  // occupied voxels
   double volume() const;      // count * voxel_size^3, m^3
 

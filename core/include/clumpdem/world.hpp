@@ -124,15 +124,15 @@ class World {
   const Vec3& gravity() const { return model_.gravity; }
   int n_bodies() const { return model_.n_bodies(); }
   int n_spheres() const { return model_.n_spheres(); }
-  const std::vector<Vec3>& body_position() const { return state_.position; }              // (N x 3), m
-  const std::vector<Quat>& body_orientation() const { return state_.orientation; }        // (N x 4), (w,x,y,z)
-  const std::vector<Vec3>& body_velocity() const { return state_.velocity; }              // (N x 3), m/s
+  const std::vector<Vec3>& body_position() const { return state_.position; }        // (N x 3), m
+  const std::vector<Quat>& body_orientation() const { return state_.orientation; }  // (N x 4), (w,x,y,z)
+  const std::vector<Vec3>& body_velocity() const { return state_.velocity; }        // (N x 3), m/s
   // (N x 3), rad/s, derived from L and q when asked for; the reference holds until the next
   // step() or add_body() (ask again after those).
   const std::vector<Vec3>& body_angular_velocity() const;
   const std::vector<Vec3>& body_angular_momentum() const { return state_.angular_momentum; }  // (N x 3), kg m^2/s
-  const std::vector<Vec3>& body_force() const { return state_.force; }    // contact + external, N
-  const std::vector<Vec3>& body_torque() const { return state_.torque; }  // about the COM, N m
+  const std::vector<Vec3>& body_force() const { return state_.force; }                        // contact + external, N
+  const std::vector<Vec3>& body_torque() const { return state_.torque; }                      // about the COM, N m
   const std::vector<int>& body_template() const { return model_.body_template; }  // (N), index into templates()
   const std::vector<TemplatePtr>& templates() const { return model_.templates; }
   const std::vector<Material>& materials() const { return model_.materials; }
@@ -190,10 +190,10 @@ class World {
   bool frame_due(double t) const;
   void write_due_frames();
 
-  double dt_ = 0.0;  // 0: default
-  bool forces_valid_ = false;    // the state's forces are those of its positions and velocities
-  bool scene_checked_ = false;   // the interaction table is compiled and complete
-  bool neighbors_valid_ = false; // the neighbour lists may be used (else rebuilt first)
+  double dt_ = 0.0;               // 0: default
+  bool forces_valid_ = false;     // the state's forces are those of its positions and velocities
+  bool scene_checked_ = false;    // the interaction table is compiled and complete
+  bool neighbors_valid_ = false;  // the neighbour lists may be used (else rebuilt first)
 
   WorldModel model_;
   WorldState state_;
@@ -202,9 +202,9 @@ class World {
 
   struct WriterEntry {
     std::shared_ptr<Writer> writer;
-    double every;   // s
-    double start;   // time of frame 0, s
-    long frames;    // frames written or skipped so far
+    double every;  // s
+    double start;  // time of frame 0, s
+    long frames;   // frames written or skipped so far
     bool begun;
   };
   std::vector<WriterEntry> writers_;

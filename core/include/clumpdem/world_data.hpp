@@ -21,9 +21,9 @@ namespace clumpdem {
 
 // An infinite plane wall; the half-space on the side of `normal` is inside.
 struct Wall {
-  Vec3 point;      // m
-  Vec3 normal;     // unit, pointing into the allowed region
-  int material;    // index into World::materials()
+  Vec3 point;    // m
+  Vec3 normal;   // unit, pointing into the allowed region
+  int material;  // index into World::materials()
 };
 
 // Per template: the midphase tree over its members (body frame), and for each member the
@@ -167,7 +167,7 @@ struct WorldWorkspace {
   // Per block of detail::kKernelBlock (8) sphere pairs: the pair_table index when the vector
   // kernel may take it (plain spheres, one material pair, a kernel law), else -1.
   std::vector<int> pair_block_law;
-  std::vector<int> wall_block_law;  // the same for blocks of sphere-wall pairs
+  std::vector<int> wall_block_law;                  // the same for blocks of sphere-wall pairs
   std::map<std::uint64_t, double> group_stiffness;  // body-pair damping: sum of sqrt(R* d) per group
   StageTimes stage_times;
 };

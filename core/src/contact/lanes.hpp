@@ -11,7 +11,9 @@ struct Lanes {
   using M = typename S::M;
   using Soa = typename S::Soa;
 
-  static V dot(const Soa& a, const Soa& b) { return S::add(S::add(S::mul(a.x, b.x), S::mul(a.y, b.y)), S::mul(a.z, b.z)); }
+  static V dot(const Soa& a, const Soa& b) {
+    return S::add(S::add(S::mul(a.x, b.x), S::mul(a.y, b.y)), S::mul(a.z, b.z));
+  }
   static Soa cross(const Soa& a, const Soa& b) {
     return Soa{S::sub(S::mul(a.y, b.z), S::mul(a.z, b.y)), S::sub(S::mul(a.z, b.x), S::mul(a.x, b.z)),
                S::sub(S::mul(a.x, b.y), S::mul(a.y, b.x))};

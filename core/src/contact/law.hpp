@@ -33,20 +33,20 @@ template <class S>
 struct ContactLanes {
   using V = typename S::V;
   using Soa = typename S::Soa;
-  V overlap;     // d, m (a JKR contact in tension: d < 0)
-  Soa n;         // unit normal, i -> j
-  Soa v;         // velocity of j's surface relative to i's at the contact point, m/s
+  V overlap;  // d, m (a JKR contact in tension: d < 0)
+  Soa n;      // unit normal, i -> j
+  Soa v;      // velocity of j's surface relative to i's at the contact point, m/s
   V r_star, m_star;
   V zeta_n, zeta_t;  // the damping ratios (the law's, or shared out by body-pair damping)
   // Read only by the sub-models that need them (not by Features::basic):
-  Soa w;             // omega_j - omega_i, rad/s (at the time of the contact velocities)
+  Soa w;  // omega_j - omega_i, rad/s (at the time of the contact velocities)
   // The same from the angular momenta at the half step, L(t - h/2) (what the next kick adds to):
   // cdt's direction and limit and epsd's spring increment read it (leapfrog: the couple that
   // stops the rolling stops it, and the spring keeps its energy).
   Soa w_half;
-  V area;            // area of the intersection circle, m^2 (sjkr)
-  V inv_inertia_sum; // 1/I_i + 1/I_j, 1/(kg m^2) (cdt)
-  V rolling_inertia; // I_r, kg m^2 (epsd's viscous part)
+  V area;             // area of the intersection circle, m^2 (sjkr)
+  V inv_inertia_sum;  // 1/I_i + 1/I_j, 1/(kg m^2) (cdt)
+  V rolling_inertia;  // I_r, kg m^2 (epsd's viscous part)
 };
 
 // The history of one contact per lane.
@@ -71,14 +71,14 @@ struct ResultLanes {
 template <class S>
 struct NormalTerms {
   using V = typename S::V;
-  V fe;         // elastic normal force, N
-  V s_n;        // normal stiffness (tangent), N/m
-  V a;          // contact radius, m
-  V root_ms_n;  // sqrt(m* S_n)
-  V fn;         // normal force with damping and cohesion, N
-  V coh;        // its cohesive part (<= 0), N
-  V load;       // N of the friction limits (Coulomb, rolling, twisting), N
-  V s_t, eta_t; // tangential stiffness N/m and dashpot N s/m (twisting reads them)
+  V fe;          // elastic normal force, N
+  V s_n;         // normal stiffness (tangent), N/m
+  V a;           // contact radius, m
+  V root_ms_n;   // sqrt(m* S_n)
+  V fn;          // normal force with damping and cohesion, N
+  V coh;         // its cohesive part (<= 0), N
+  V load;        // N of the friction limits (Coulomb, rolling, twisting), N
+  V s_t, eta_t;  // tangential stiffness N/m and dashpot N s/m (twisting reads them)
 };
 
 #include "contact/normal_hertz.hpp"
@@ -103,8 +103,7 @@ struct ContactLaw {
   // One evaluation: the force and couples at this contact, the history `h` updated. `touch`:
   // the lanes that count (the sliding branch is taken only when one of them slides).
   template <Features F>
-  static ResultLanes<S> evaluate(const PairLaw& law, double dt, const ContactLanes<S>& c, M touch,
-                                 HistoryLanes<S>& h) {
+  static ResultLanes<S> evaluate(const PairLaw& law, double dt, const ContactLanes<S>& c, M touch, HistoryLanes<S>& h) {
     const V zero = S::zero();
     NormalTerms<S> t;
     // Normal: elastic force, stiffness, contact radius.

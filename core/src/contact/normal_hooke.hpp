@@ -12,8 +12,9 @@ struct NormalHooke {
     if constexpr (PerContact) {
       if (!(law.normal_stiffness > 0.0)) {
         const typename S::V root_r = S::sqrt(c.r_star);
-        const typename S::V ratio = S::div(S::mul(S::set1(15.0 * law.characteristic_velocity * law.characteristic_velocity), c.m_star),
-                                           S::mul(S::set1(16.0 * law.e_star), root_r));
+        const typename S::V ratio =
+            S::div(S::mul(S::set1(15.0 * law.characteristic_velocity * law.characteristic_velocity), c.m_star),
+                   S::mul(S::set1(16.0 * law.e_star), root_r));
         t.s_n = S::mul(S::mul(S::set1(16.0 / 15.0 * law.e_star), root_r), S::pow(ratio, 0.2));
         t.fe = S::mul(t.s_n, c.overlap);
         return;

@@ -20,8 +20,7 @@ void check_indices(const TriangleMesh& m) {
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
       const int i = m.triangles[t][k];
-      if (i < 0 || i >= nv)
-        fail("mesh triangle ", t, " has vertex index ", i, " out of range (", nv, " vertices)");
+      if (i < 0 || i >= nv) fail("mesh triangle ", t, " has vertex index ", i, " out of range (", nv, " vertices)");
     }
 }
 
@@ -102,7 +101,7 @@ MassProperties TriangleMesh::mass_properties(double density) const {
   if (!(mo.volume > 0.0))
     fail("mesh mass properties: signed volume ", mo.volume,
          " m^3 is not positive (the mesh is inside out, open or flat)");
-  const Vec3 d = mo.first / mo.volume;                        // centre of mass relative to r
+  const Vec3 d = mo.first / mo.volume;                           // centre of mass relative to r
   const Mat3 cov = mo.second - mo.volume * (d * d.transpose());  // int (x-c)(x-c)^T dV
   MassProperties mp;
   mp.mass = density * mo.volume;

@@ -27,9 +27,7 @@ std::string tri_text(const TriangleMesh& m, int t) {
 struct DirectedEdge {
   int a, b;  // from a to b
   int tri;
-  bool operator<(const DirectedEdge& o) const {
-    return a != o.a ? a < o.a : (b != o.b ? b < o.b : tri < o.tri);
-  }
+  bool operator<(const DirectedEdge& o) const { return a != o.a ? a < o.a : (b != o.b ? b < o.b : tri < o.tri); }
 };
 
 // Union-find over vertices.
@@ -110,8 +108,7 @@ void TriangleMesh::check_closed() const {
       fail("mesh is not closed: edge ", edge_text(a, b), " belongs to 1 triangle (triangle ", undirected[i].tri,
            "); the surface has a hole there");
     if (uses > 2)
-      fail("mesh is not closed: edge ", edge_text(a, b), " belongs to ", uses,
-           " triangles (non-manifold edge)");
+      fail("mesh is not closed: edge ", edge_text(a, b), " belongs to ", uses, " triangles (non-manifold edge)");
     // Two uses: directions must be opposite.
     auto forward = [&](std::size_t e) {
       const auto& tr = triangles[undirected[e].tri];
@@ -155,7 +152,7 @@ void TriangleMesh::check_closed() const {
           seen[3 * static_cast<std::size_t>(t) + k] = 1;
           ++count;
           const int c = triangles[t][(k + 2) % 3];  // triangle t = (v, b, c) has edge c -> v
-          t = triangle_with_edge(v, c);            // the neighbour across it has v -> c
+          t = triangle_with_edge(v, c);             // the neighbour across it has v -> c
           k = triangles[t][0] == v ? 0 : (triangles[t][1] == v ? 1 : 2);
         } while (t != t0 && count <= corners_at[v]);
         if (count != corners_at[v])
@@ -186,9 +183,8 @@ void TriangleMesh::check_closed() const {
     const int ax1 = (axis + 1) % 3, ax2 = (axis + 2) % 3;
     std::vector<int> order(nt);
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int i, int j) {
-      return lo[i][axis] != lo[j][axis] ? lo[i][axis] < lo[j][axis] : i < j;
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int i, int j) { return lo[i][axis] != lo[j][axis] ? lo[i][axis] < lo[j][axis] : i < j; });
     auto make_tri = [&](int t, int first) {
       Tri g;
       for (int k = 0; k < 3; ++k) g.p[k] = vertices[triangles[t][(first + k) % 3]];

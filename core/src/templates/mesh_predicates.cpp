@@ -122,8 +122,7 @@ int orient3d_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const Expansion cdx = difference(c[0], d[0]), cdy = difference(c[1], d[1]), cdz = difference(c[2], d[2]);
   // det = adz (bdx cdy - cdx bdy) + bdz (cdx ady - adx cdy) + cdz (adx bdy - bdx ady).
   Expansion det, minor, t, u;
-  auto term = [&](const Expansion& z, const Expansion& p, const Expansion& q, const Expansion& r,
-                  const Expansion& s) {
+  auto term = [&](const Expansion& z, const Expansion& p, const Expansion& q, const Expansion& r, const Expansion& s) {
     multiply(p, q, minor);
     multiply(r, s, t);
     negate(t);
@@ -210,8 +209,8 @@ bool segment_meets_triangle_in_plane(const Vec3& s0, const Vec3& s1, Tri& t) {
   const int ax = t.plane_axis();
   const P2 a = project(t.p[0], ax), b = project(t.p[1], ax), c = project(t.p[2], ax);
   const P2 p = project(s0, ax), q = project(s1, ax);
-  return in_triangle(p, a, b, c) || in_triangle(q, a, b, c) || segments_meet(p, q, a, b) ||
-         segments_meet(p, q, b, c) || segments_meet(p, q, c, a);
+  return in_triangle(p, a, b, c) || in_triangle(q, a, b, c) || segments_meet(p, q, a, b) || segments_meet(p, q, b, c) ||
+         segments_meet(p, q, c, a);
 }
 
 // Closed segment s0s1 meets the closed triangle t; d0, d1 are orient3d of s0, s1 against t.

@@ -28,8 +28,7 @@ inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c ==
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
   return true;
 }
 
@@ -125,8 +124,7 @@ TriangleMesh read_binary_stl(const std::string& path, const std::string& data) {
     for (int k = 0; k < 3; ++k) {
       Vec3 p;
       for (int i = 0; i < 3; ++i) p[i] = lefloat(rec + 12 + 12 * k + 4 * i);
-      if (!p.allFinite())
-        file_fail(path, "binary STL triangle " + std::to_string(t) + " has a non-finite coordinate");
+      if (!p.allFinite()) file_fail(path, "binary STL triangle " + std::to_string(t) + " has a non-finite coordinate");
       tri[k] = weld.index(p);
     }
     m.triangles.push_back(tri);
@@ -147,8 +145,7 @@ TriangleMesh read_ascii_stl(const std::string& path, const std::string& data) {
   auto number = [&](const char* context) {
     if (!sc.next(tok)) file_fail(path, std::string("ASCII STL ends unexpectedly in ") + context);
     double v;
-    if (!parse_number(tok, v))
-      file_fail(path, where() + "malformed number '" + std::string(tok) + "' in " + context);
+    if (!parse_number(tok, v)) file_fail(path, where() + "malformed number '" + std::string(tok) + "' in " + context);
     return v;
   };
 
@@ -195,8 +192,7 @@ TriangleMesh read_ascii_stl(const std::string& path, const std::string& data) {
       for (int i = 0; i < 3; ++i) p[i] = number("a vertex");
       loop.push_back(weld.index(p));
     }
-    if (loop.size() < 3)
-      file_fail(path, where() + "facet has " + std::to_string(loop.size()) + " vertices (needs 3)");
+    if (loop.size() < 3) file_fail(path, where() + "facet has " + std::to_string(loop.size()) + " vertices (needs 3)");
     for (std::size_t k = 1; k + 1 < loop.size(); ++k) m.triangles.push_back({loop[0], loop[k], loop[k + 1]});
     expect("endfacet", "after 'endloop'");
   }
@@ -215,12 +211,10 @@ TriangleMesh read_stl(const std::string& path, const std::string& data) {
     if (size == expected) return read_binary_stl(path, data);
     if (!solid_header) {
       if (size < expected)
-        file_fail(path, "truncated binary STL: the header announces " + std::to_string(count) +
-                            " triangles (" + std::to_string(expected) + " bytes) but the file has " +
-                            std::to_string(size) + " bytes");
-      file_fail(path, "binary STL size mismatch: the header announces " + std::to_string(count) +
-                          " triangles (" + std::to_string(expected) + " bytes) but the file has " +
-                          std::to_string(size) + " bytes");
+        file_fail(path, "truncated binary STL: the header announces " + std::to_string(count) + " triangles (" +
+                            std::to_string(expected) + " bytes) but the file has " + std::to_string(size) + " bytes");
+      file_fail(path, "binary STL size mismatch: the header announces " + std::to_string(count) + " triangles (" +
+                          std::to_string(expected) + " bytes) but the file has " + std::to_string(size) + " bytes");
     }
   } else if (!solid_header) {
     file_fail(path, "truncated binary STL: " + std::to_string(size) +
@@ -283,14 +277,13 @@ TriangleMesh read_obj(const std::string& path, const std::string& data) {
       while (sc.next(tok)) {
         const std::string_view first = tok.substr(0, tok.find('/'));  // "a", "a/b", "a//c", "a/b/c"
         long long i;
-        if (!parse_integer(first, i))
-          file_fail(path, where() + "malformed face index '" + std::string(tok) + "'");
+        if (!parse_integer(first, i)) file_fail(path, where() + "malformed face index '" + std::string(tok) + "'");
         if (i == 0) file_fail(path, where() + "face index 0 is invalid (OBJ indices start at 1)");
         const long long nv = static_cast<long long>(m.vertices.size());
         if (i < 0) {
           if (-i > nv)
-            file_fail(path, where() + "face index " + std::to_string(i) + " out of range (only " +
-                                std::to_string(nv) + " vertices defined so far)");
+            file_fail(path, where() + "face index " + std::to_string(i) + " out of range (only " + std::to_string(nv) +
+                                " vertices defined so far)");
           f.idx.push_back(nv + i);
         } else {
           f.idx.push_back(i - 1);
@@ -325,8 +318,7 @@ TriangleMesh TriangleMesh::read(const std::string& path) {
   if (!fs::is_regular_file(st)) file_fail(path, "not a regular file");
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".stl" && ext != ".obj")
-    file_fail(path, "unknown extension '" + ext + "' (expected .stl or .obj)");
+  if (ext != ".stl" && ext != ".obj") file_fail(path, "unknown extension '" + ext + "' (expected .stl or .obj)");
 
   std::ifstream in(path, std::ios::binary);
   if (!in) file_fail(path, "cannot be opened for reading");

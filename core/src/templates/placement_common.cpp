@@ -28,8 +28,10 @@ void PlacementOptions::validate() const {
 
 std::string algorithm_name(PlacementOptions::Algorithm a) {
   switch (a) {
-    case PlacementOptions::Algorithm::medial: return "medial";
-    case PlacementOptions::Algorithm::surface: return "surface";
+    case PlacementOptions::Algorithm::medial:
+      return "medial";
+    case PlacementOptions::Algorithm::surface:
+      return "surface";
   }
   fail("placement algorithm ", static_cast<int>(a), " is unknown (expected medial or surface)");
 }

@@ -32,7 +32,8 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
   const double h = g.voxel_size;
   const double s = o.sparsity / 100.0;
   const std::vector<double> edt = g.distance_transform();
-  if (edt.size() != g.occupied.size()) fail("distance transform has ", edt.size(), " values for ", g.occupied.size(), " voxels");
+  if (edt.size() != g.occupied.size())
+    fail("distance transform has ", edt.size(), " values for ", g.occupied.size(), " voxels");
   auto value = [&](int i, int j, int k) { return g.at(i, j, k) ? edt[g.index(i, j, k)] : 0.0; };
   const GridSymmetry sym(g);
 
@@ -146,8 +147,10 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
         out.radii.push_back(c.r);
         // max_spheres is a hard cap, so it may cut an orbit; the volume target is checked
         // once the whole orbit is in.
-        if (o.max_spheres > 0 && out.radii.size() >= static_cast<std::size_t>(o.max_spheres)) stopped = true;
-        else if (stop.accept(out.centers.back(), c.r, out.radii.size()) && m + 1 == end) stopped = true;
+        if (o.max_spheres > 0 && out.radii.size() >= static_cast<std::size_t>(o.max_spheres))
+          stopped = true;
+        else if (stop.accept(out.centers.back(), c.r, out.radii.size()) && m + 1 == end)
+          stopped = true;
       }
       if (stopped) break;
     }

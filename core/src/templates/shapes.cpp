@@ -23,14 +23,12 @@ void check_spacing(double spacing, double area) {
   if (!(spacing > 0.0) || !std::isfinite(spacing))
     fail("surface sample spacing must be positive and finite (got ", spacing, " m)");
   if (area / (spacing * spacing) > kMaxSamples)
-    fail("surface sample spacing ", spacing, " m is too fine: about ", area / (spacing * spacing),
-         " samples (at most ", kMaxSamples, ")");
+    fail("surface sample spacing ", spacing, " m is too fine: about ", area / (spacing * spacing), " samples (at most ",
+         kMaxSamples, ")");
 }
 
 // Number of intervals of about `spacing` on a length (at least 1).
-int divisions(double length, double spacing) {
-  return std::max(1, static_cast<int>(std::lround(length / spacing)));
-}
+int divisions(double length, double spacing) { return std::max(1, static_cast<int>(std::lround(length / spacing))); }
 
 void push(SurfaceSamples& s, const Vec3& p, const Vec3& n, double area) {
   s.points.push_back(p);
@@ -40,8 +38,8 @@ void push(SurfaceSamples& s, const Vec3& p, const Vec3& n, double area) {
 
 // Gauss-Legendre nodes and weights on [-1, 1], 5 points (Abramowitz & Stegun, table 25.4).
 constexpr int kGauss = 5;
-constexpr std::array<double, kGauss> kGaussX = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                                                0.5384693101056831, 0.9061798459386640};
+constexpr std::array<double, kGauss> kGaussX = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                                0.9061798459386640};
 constexpr std::array<double, kGauss> kGaussW = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                                 0.4786286704993665, 0.2369268850561891};
 
@@ -176,8 +174,7 @@ VoxelGrid Shape::voxelize(int dim) const {
   std::size_t idx = 0;
   for (int i = 0; i < n[0]; ++i)
     for (int j = 0; j < n[1]; ++j)
-      for (int k = 0; k < n[2]; ++k, ++idx)
-        occ[idx] = inside(origin + vs * Vec3(i + 0.5, j + 0.5, k + 0.5)) ? 1 : 0;
+      for (int k = 0; k < n[2]; ++k, ++idx) occ[idx] = inside(origin + vs * Vec3(i + 0.5, j + 0.5, k + 0.5)) ? 1 : 0;
   return VoxelGrid::make(n[0], n[1], n[2], vs, origin, std::move(occ));
 }
 
@@ -293,9 +290,9 @@ SurfaceSamples Shape::surface_samples(double spacing) const {
       const double amax = size[order[0]], amid = size[order[1]], amin = size[order[2]];
       // Rough area (Knud Thomsen, p = 1.6075) for the sample-count check only.
       const double pp = 1.6075;
-      const double rough = 4.0 * M_PI *
-                           std::pow((std::pow(amax * amid, pp) + std::pow(amax * amin, pp) + std::pow(amid * amin, pp)) / 3.0,
-                                    1.0 / pp);
+      const double rough =
+          4.0 * M_PI *
+          std::pow((std::pow(amax * amid, pp) + std::pow(amax * amin, pp) + std::pow(amid * amin, pp)) / 3.0, 1.0 / pp);
       check_spacing(spacing, rough);
       // Local parametrisation X = a sin(t) cos(p), Y = b sin(t) sin(p), Z = c cos(t), with
       // perm[l] the global axis of local axis l. The polar axis is the smallest semi-axis
@@ -319,7 +316,8 @@ SurfaceSamples Shape::surface_samples(double spacing) const {
       std::vector<double> arc(kArc + 1, 0.0);
       for (int i = 0; i < kArc; ++i) {
         const double t = M_PI * (i + 0.5) / kArc;
-        arc[i + 1] = arc[i] + M_PI / kArc * std::sqrt(re * re * std::cos(t) * std::cos(t) + c2 * std::sin(t) * std::sin(t));
+        arc[i + 1] =
+            arc[i] + M_PI / kArc * std::sqrt(re * re * std::cos(t) * std::cos(t) + c2 * std::sin(t) * std::sin(t));
       }
       const int nb = divisions(arc[kArc], spacing);
       std::vector<double> tb(nb + 1);

@@ -171,9 +171,7 @@ class DiscCloud {
   int coord(const Vec3& x, int a) const {
     return std::min(std::max(static_cast<int>(std::floor((x[a] - lo_[a]) / cell_)), 0), dims_[a] - 1);
   }
-  std::size_t flat(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * dims_[1] + j) * dims_[2] + k;
-  }
+  std::size_t flat(int i, int j, int k) const { return (static_cast<std::size_t>(i) * dims_[1] + j) * dims_[2] + k; }
   template <typename Fn>
   void visit_cell(int i, int j, int k, Fn& fn) const {
     if (i < 0 || j < 0 || k < 0 || i >= dims_[0] || j >= dims_[1] || k >= dims_[2]) return;
@@ -335,9 +333,7 @@ class UnionIndex {
     id = flat(ci[0], ci[1], ci[2]);
     return true;
   }
-  std::size_t flat(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * dims_[1] + j) * dims_[2] + k;
-  }
+  std::size_t flat(int i, int j, int k) const { return (static_cast<std::size_t>(i) * dims_[1] + j) * dims_[2] + k; }
   const std::vector<Vec3>& c_;
   const std::vector<double>& r_;
   double cell_, margin_;
@@ -434,8 +430,10 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
 
 std::string mass_source_name(BuildOptions::MassSource m) {
   switch (m) {
-    case BuildOptions::MassSource::solid: return "solid";
-    case BuildOptions::MassSource::union_of_spheres: return "union";
+    case BuildOptions::MassSource::solid:
+      return "solid";
+    case BuildOptions::MassSource::union_of_spheres:
+      return "union";
   }
   fail("mass source ", static_cast<int>(m), " is unknown (expected solid or union)");
 }
@@ -462,10 +460,11 @@ SolidSource solid_from_voxels(const VoxelGrid& grid) {
   s.grid = VoxelGrid::make(grid.nx, grid.ny, grid.nz, grid.voxel_size, grid.origin, grid.occupied);
   s.unit_density_mass_properties = s.grid.mass_properties(1.0);
   s.surface = s.grid.boundary_samples();
-  s.provenance = {{"source", "voxels"},
-                  {"shape", std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " x " + std::to_string(grid.nz)},
-                  {"voxel_size", num(grid.voxel_size)},
-                  {"dim", std::to_string(std::max({grid.nx, grid.ny, grid.nz}))}};
+  s.provenance = {
+      {"source", "voxels"},
+      {"shape", std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " x " + std::to_string(grid.nz)},
+      {"voxel_size", num(grid.voxel_size)},
+      {"dim", std::to_string(std::max({grid.nx, grid.ny, grid.nz}))}};
   return s;
 }
 
@@ -614,7 +613,8 @@ void write_liggghts_multisphere(const Template& t, const std::string& path) {
                I[0], I[1], I[2]);
   const auto& c = t.sphere_centers();
   const auto& r = t.sphere_radii();
-  for (std::size_t i = 0; i < r.size(); ++i) std::fprintf(f, "%.17g %.17g %.17g %.17g\n", c[i][0], c[i][1], c[i][2], r[i]);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    std::fprintf(f, "%.17g %.17g %.17g %.17g\n", c[i][0], c[i][1], c[i][2], r[i]);
   close_written(f, path, "write_liggghts_multisphere");
 }
 

@@ -125,8 +125,7 @@ struct Moments {
 
 class OctreeIntegrator {
  public:
-  OctreeIntegrator(std::vector<ScaledSphere> spheres, int depth_limit)
-      : spheres_(std::move(spheres)), h_(depth_limit) {
+  OctreeIntegrator(std::vector<ScaledSphere> spheres, int depth_limit) : spheres_(std::move(spheres)), h_(depth_limit) {
     cand_.resize(4 * spheres_.size() + 64);
   }
 
@@ -331,10 +330,8 @@ UnionMassProperties union_mass_properties(const std::vector<Vec3>& centers, cons
     const double bi = std::min(cs, tri);
     b2 += bi * bi;
   }
-  const double com_bound_scaled =
-      cm.v > 0.0 ? std::sqrt(b2) / cm.v : std::numeric_limits<double>::infinity();
-  out.center_of_mass_error_bound =
-      u * com_bound_scaled + kRound * (out.value.center_of_mass.norm() + side);
+  const double com_bound_scaled = cm.v > 0.0 ? std::sqrt(b2) / cm.v : std::numeric_limits<double>::infinity();
+  out.center_of_mass_error_bound = u * com_bound_scaled + kRound * (out.value.center_of_mass.norm() + side);
 
   // Inertia bound: diagonal max(int_E g_ii, int_W g_ii - int_E g_ii), off-diagonal
   // int_W (y_i^2 + y_j^2) / 2, plus the shift from c_e to c_t.

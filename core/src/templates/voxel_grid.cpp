@@ -13,8 +13,7 @@ namespace clumpdem {
 VoxelGrid VoxelGrid::make(int nx, int ny, int nz, double voxel_size, const Vec3& origin,
                           std::vector<std::uint8_t> occupied) {
   // Shape and size.
-  if (nx <= 0 || ny <= 0 || nz <= 0)
-    fail("voxel grid shape must be positive (got ", nx, " x ", ny, " x ", nz, ")");
+  if (nx <= 0 || ny <= 0 || nz <= 0) fail("voxel grid shape must be positive (got ", nx, " x ", ny, " x ", nz, ")");
   if (!(voxel_size > 0.0) || !std::isfinite(voxel_size))
     fail("voxel size must be positive and finite (got ", voxel_size, " m)");
   if (!origin.allFinite()) fail("voxel grid origin must be finite (got ", fmt(origin), ")");
@@ -45,9 +44,7 @@ std::size_t VoxelGrid::count() const {
       std::count_if(occupied.begin(), occupied.end(), [](std::uint8_t v) { return v != 0; }));
 }
 
-double VoxelGrid::volume() const {
-  return static_cast<double>(count()) * voxel_size * voxel_size * voxel_size;
-}
+double VoxelGrid::volume() const { return static_cast<double>(count()) * voxel_size * voxel_size * voxel_size; }
 
 MassProperties VoxelGrid::mass_properties(double density) const {
   if (!(density > 0.0) || !std::isfinite(density))

@@ -41,10 +41,13 @@ void build_contact_partition(const WorldModel& model, const WorldState& state, W
     const int next = std::min(b, c);
     if (next == nb) break;
     for (; r < ranges && done >= total * r / ranges; ++r) work.range_body[r] = next;
-    for (; k < sp.size() && model.sphere_body[key_first(sp.key[k])] == next; ++k) done += 1.0 + kTouchWeight * sp.touching[k];
-    for (; q < wp.size() && model.sphere_body[key_first(wp.key[q])] == next; ++q) done += 1.0 + kTouchWeight * wp.touching[q];
+    for (; k < sp.size() && model.sphere_body[key_first(sp.key[k])] == next; ++k)
+      done += 1.0 + kTouchWeight * sp.touching[k];
+    for (; q < wp.size() && model.sphere_body[key_first(wp.key[q])] == next; ++q)
+      done += 1.0 + kTouchWeight * wp.touching[q];
   }
-  for (; r < ranges; ++r) work.range_body[r] = std::max(work.range_body[r - 1], static_cast<int>(static_cast<long>(nb) * r / ranges));
+  for (; r < ranges; ++r)
+    work.range_body[r] = std::max(work.range_body[r - 1], static_cast<int>(static_cast<long>(nb) * r / ranges));
   auto first_at = [&](const PairList& list, int body) {
     const auto it = std::partition_point(list.key.begin(), list.key.end(),
                                          [&](std::uint64_t k) { return model.sphere_body[key_first(k)] < body; });
@@ -57,7 +60,9 @@ void build_contact_partition(const WorldModel& model, const WorldState& state, W
     work.range_wall[r] = first_at(state.wall_pairs, work.range_body[r]);
   }
   auto range_of = [&](int body) {
-    return static_cast<int>(std::upper_bound(work.range_body.begin(), work.range_body.end(), body) - work.range_body.begin()) - 1;
+    return static_cast<int>(std::upper_bound(work.range_body.begin(), work.range_body.end(), body) -
+                            work.range_body.begin()) -
+           1;
   };
   // Pairs are visited in ascending order, so every list comes out sorted.
   std::vector<std::vector<long>> in(ranges);

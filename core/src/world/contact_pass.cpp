@@ -80,10 +80,10 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
     if (!opt.filter_buried) return true;
     const int a = model.sphere_body[i], b = model.sphere_body[j];
-    return !((!model.body_plain_sphere[a] &&
-              buried(model, state, a, i - model.body_first_sphere[a], state.sphere_position[i] + model.sphere_radius[i] * n)) ||
-             (!model.body_plain_sphere[b] &&
-              buried(model, state, b, j - model.body_first_sphere[b], state.sphere_position[j] - model.sphere_radius[j] * n)));
+    return !((!model.body_plain_sphere[a] && buried(model, state, a, i - model.body_first_sphere[a],
+                                                    state.sphere_position[i] + model.sphere_radius[i] * n)) ||
+             (!model.body_plain_sphere[b] && buried(model, state, b, j - model.body_first_sphere[b],
+                                                    state.sphere_position[j] - model.sphere_radius[j] * n)));
   };
   // Geometry of a sphere-wall slot: the overlap; false when not touching or buried.
   auto wall_contact = [&](std::uint64_t key, double& overlap, bool before) {
@@ -91,11 +91,13 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     const Wall& wall = model.walls[key_second(key)];
     overlap = model.sphere_radius[s] - (state.sphere_position[s] - wall.point).dot(wall.normal);
     if (!(overlap > 0.0) &&
-        !(model.jkr && before && held_in_tension(model.sphere_material[s], wall.material, overlap, model.sphere_radius[s])))
+        !(model.jkr && before &&
+          held_in_tension(model.sphere_material[s], wall.material, overlap, model.sphere_radius[s])))
       return false;
     const int body = model.sphere_body[s];
     return !(opt.filter_buried && !model.body_plain_sphere[body] &&
-             buried(model, state, body, s - model.body_first_sphere[body], state.sphere_position[s] - model.sphere_radius[s] * wall.normal));
+             buried(model, state, body, s - model.body_first_sphere[body],
+                    state.sphere_position[s] - model.sphere_radius[s] * wall.normal));
   };
   auto sphere_r_star = [&](std::uint64_t key) {
     const double ri = model.sphere_radius[key_first(key)], rj = model.sphere_radius[key_second(key)];
@@ -104,7 +106,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   auto group_of_pair = [&](std::uint64_t key) {
     return pair_key(model.sphere_body[key_first(key)], model.sphere_body[key_second(key)]);
   };
-  auto group_of_wall = [&](std::uint64_t key) { return pair_key(model.sphere_body[key_first(key)], -1 - key_second(key)); };
+  auto group_of_wall = [&](std::uint64_t key) {
+    return pair_key(model.sphere_body[key_first(key)], -1 - key_second(key));
+  };
 
   // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as
   // one contact of the summed normal stiffness, 2 zeta sqrt(m* sum S), shared in proportion to
@@ -122,7 +126,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         work.group_stiffness[group_of_wall(key)] += std::sqrt(model.sphere_radius[key_first(key)] * overlap);
   }
   auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
-    return opt.body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / work.group_stiffness.find(group)->second) : 1.0;
+    return opt.body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / work.group_stiffness.find(group)->second)
+                                 : 1.0;
   };
 
   const int ranges = threads > 1 && model.n_bodies() >= kParallelMin ? threads : 1;
@@ -196,7 +201,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   auto has_couple = [&](const PairList& list, long k, bool wall) {
     if (!list.extended) return false;
     const int s = key_first(list.key[k]);
-    const int other = wall ? model.walls[key_second(list.key[k])].material : model.sphere_material[key_second(list.key[k])];
+    const int other =
+        wall ? model.walls[key_second(list.key[k])].material : model.sphere_material[key_second(list.key[k])];
     return model.pair_law(model.sphere_material[s], other).extended;
   };
 
@@ -215,8 +221,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     const double m_star = 1.0 / (model.body_inv_mass[a] + model.body_inv_mass[b]);  // ma mb / (ma + mb)
     const double r_star = sphere_r_star(key);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
-    scalar_law(sp, k, model.pair_law(model.sphere_material[i], model.sphere_material[j]), a, b, model.sphere_radius[i], model.sphere_radius[j],
-               overlap, n, p, r_star, m_star, share);
+    scalar_law(sp, k, model.pair_law(model.sphere_material[i], model.sphere_material[j]), a, b, model.sphere_radius[i],
+               model.sphere_radius[j], overlap, n, p, r_star, m_star, share);
     return true;
   };
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
@@ -230,14 +236,14 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   // one for the scalar path, first finishes the touching pairs collected before it.
   constexpr int chunk_blocks = (detail::TouchingPairs::kCapacity - kb) / kb;
   detail::PairBlock arrays{nullptr,
-                                 state.sphere_position.empty() ? nullptr : state.sphere_position[0].data(),
-                                 model.sphere_radius.data(),
-                                 model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
-                                 model.body_inv_mass.data(),
-                                 state.contact_velocity.empty() ? nullptr : state.contact_velocity[0].data(),
-                                 state.contact_angular_velocity.empty() ? nullptr : state.contact_angular_velocity[0].data(),
-                                 sp.xi.empty() ? nullptr : sp.xi[0].data(),
-                                 nullptr};
+                           state.sphere_position.empty() ? nullptr : state.sphere_position[0].data(),
+                           model.sphere_radius.data(),
+                           model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
+                           model.body_inv_mass.data(),
+                           state.contact_velocity.empty() ? nullptr : state.contact_velocity[0].data(),
+                           state.contact_angular_velocity.empty() ? nullptr : state.contact_angular_velocity[0].data(),
+                           sp.xi.empty() ? nullptr : sp.xi[0].data(),
+                           nullptr};
   if (sp.extended && !sp.rolling.empty()) {  // the history of the rolling and twisting sub-models
     arrays.angular_momentum = state.angular_momentum[0].data();
     arrays.inv_inertia = model.body_inv_inertia.data();
@@ -256,196 +262,196 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
 #ifdef CLUMPDEM_OPENMP
 #pragma omp for schedule(static, 1)
 #endif
-  for (int r = 0; r < ranges; ++r)
-    for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
-      work.cross_touching[e] = evaluate_pair(work.cross_pair[e], work.cross_point[e]);
-    }
+    for (int r = 0; r < ranges; ++r)
+      for (long e = n_cross * r / ranges; e < n_cross * (r + 1) / ranges; ++e) {
+        work.cross_touching[e] = evaluate_pair(work.cross_pair[e], work.cross_point[e]);
+      }
 
 #ifdef CLUMPDEM_OPENMP
 #pragma omp for schedule(static, 1)
 #endif
-  for (int r = 0; r < ranges; ++r) {
-    const int b_end = work.range_body[r + 1];
-    for (int b = work.range_body[r]; b < b_end && !state.forces_cleared; ++b) {
-      state.force[b] = state.external_loads ? state.external_force[b] : Vec3::Zero();
-      state.torque[b] = state.external_loads ? state.external_torque[b] : Vec3::Zero();
-    }
-    // Earlier ranges' cross pairs reaching into this one come first in its bodies' order.
-    for (long c = work.cross_in_first[r]; c < work.cross_in_first[r + 1]; ++c) {
-      const long e = work.cross_in[c];
-      if (!work.cross_touching[e]) continue;
-      const long k = work.cross_pair[e];
-      const int b = model.sphere_body[key_second(sp.key[k])];
-      state.force[b] += sp.force[k];
-      state.torque[b] += (work.cross_point[e] - state.position[b]).cross(sp.force[k]);
-      if (has_couple(sp, k, false)) state.torque[b] += sp.couple[k];
-    }
-    // The first body's terms of pair k (contact point p); the second's too unless it is a
-    // cross pair.
-    auto add_pair = [&](long k, int a, int b, const Vec3& p) {
-      const Vec3& f = sp.force[k];
-      const bool couple = has_couple(sp, k, false);
-      state.force[a] += -f;
-      state.torque[a] += (p - state.position[a]).cross(Vec3(-f));
-      if (couple) state.torque[a] -= sp.couple[k];
-      if (b < b_end) {
-        state.force[b] += f;
-        state.torque[b] += (p - state.position[b]).cross(f);
-        if (couple) state.torque[b] += sp.couple[k];
+    for (int r = 0; r < ranges; ++r) {
+      const int b_end = work.range_body[r + 1];
+      for (int b = work.range_body[r]; b < b_end && !state.forces_cleared; ++b) {
+        state.force[b] = state.external_loads ? state.external_force[b] : Vec3::Zero();
+        state.torque[b] = state.external_loads ? state.external_torque[b] : Vec3::Zero();
       }
-    };
-    // This range's cross pairs come in ascending order: `cross` follows them.
-    long cross = work.cross_first[r];
-    auto cross_point = [&](long k) -> const Vec3& {
-      while (work.cross_pair[cross] < k) ++cross;
-      return work.cross_point[cross];
-    };
-    auto scalar_pair = [&](long k) {
-      const int a = model.sphere_body[key_first(sp.key[k])], b = model.sphere_body[key_second(sp.key[k])];
-      Vec3 p;
-      if (b >= b_end) {
-        if (sp.touching[k]) add_pair(k, a, b, cross_point(k));
-      } else if (evaluate_pair(k, p)) {
-        add_pair(k, a, b, p);
+      // Earlier ranges' cross pairs reaching into this one come first in its bodies' order.
+      for (long c = work.cross_in_first[r]; c < work.cross_in_first[r + 1]; ++c) {
+        const long e = work.cross_in[c];
+        if (!work.cross_touching[e]) continue;
+        const long k = work.cross_pair[e];
+        const int b = model.sphere_body[key_second(sp.key[k])];
+        state.force[b] += sp.force[k];
+        state.torque[b] += (work.cross_point[e] - state.position[b]).cross(sp.force[k]);
+        if (has_couple(sp, k, false)) state.torque[b] += sp.couple[k];
       }
-    };
-    detail::TouchingPairs t;
-    int t_law = -1, t_blocks = 0;
-    auto finish = [&] {
-      const int n = t.n;
-      t_blocks = 0;
-      if (n == 0) return;
-      const int padded = (n + kb - 1) / kb * kb;
-      for (int e = n; e < padded; ++e) {
-        t.key[e] = t.key[n - 1];
-        t.pair[e] = t.pair[n - 1];
-      }
-      const PairLaw& law = model.pair_table[t_law];
-      for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, h, t, off);
-      for (int e = 0; e < n; ++e) {
-        const long k = t.pair[e];
+      // The first body's terms of pair k (contact point p); the second's too unless it is a
+      // cross pair.
+      auto add_pair = [&](long k, int a, int b, const Vec3& p) {
+        const Vec3& f = sp.force[k];
+        const bool couple = has_couple(sp, k, false);
+        state.force[a] += -f;
+        state.torque[a] += (p - state.position[a]).cross(Vec3(-f));
+        if (couple) state.torque[a] -= sp.couple[k];
+        if (b < b_end) {
+          state.force[b] += f;
+          state.torque[b] += (p - state.position[b]).cross(f);
+          if (couple) state.torque[b] += sp.couple[k];
+        }
+      };
+      // This range's cross pairs come in ascending order: `cross` follows them.
+      long cross = work.cross_first[r];
+      auto cross_point = [&](long k) -> const Vec3& {
+        while (work.cross_pair[cross] < k) ++cross;
+        return work.cross_point[cross];
+      };
+      auto scalar_pair = [&](long k) {
         const int a = model.sphere_body[key_first(sp.key[k])], b = model.sphere_body[key_second(sp.key[k])];
-        if (b >= b_end) {  // a cross pair: evaluated already; the kernel's result is discarded
-          add_pair(k, a, b, cross_point(k));
+        Vec3 p;
+        if (b >= b_end) {
+          if (sp.touching[k]) add_pair(k, a, b, cross_point(k));
+        } else if (evaluate_pair(k, p)) {
+          add_pair(k, a, b, p);
+        }
+      };
+      detail::TouchingPairs t;
+      int t_law = -1, t_blocks = 0;
+      auto finish = [&] {
+        const int n = t.n;
+        t_blocks = 0;
+        if (n == 0) return;
+        const int padded = (n + kb - 1) / kb * kb;
+        for (int e = n; e < padded; ++e) {
+          t.key[e] = t.key[n - 1];
+          t.pair[e] = t.pair[n - 1];
+        }
+        const PairLaw& law = model.pair_table[t_law];
+        for (int off = 0; off < n; off += kb) detail::sphere_pair_law8(arrays, law, h, t, off);
+        for (int e = 0; e < n; ++e) {
+          const long k = t.pair[e];
+          const int a = model.sphere_body[key_first(sp.key[k])], b = model.sphere_body[key_second(sp.key[k])];
+          if (b >= b_end) {  // a cross pair: evaluated already; the kernel's result is discarded
+            add_pair(k, a, b, cross_point(k));
+            continue;
+          }
+          // The same sums as add_pair(), with the torques the kernel formed.
+          const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
+          sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
+          sp.force[k] = f;
+          state.force[a] += -f;
+          state.torque[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
+          if (law.extended) {
+            const Vec3 couple(t.couple[0][e], t.couple[1][e], t.couple[2][e]);
+            sp.rolling[k] = Vec3(t.rolling[0][e], t.rolling[1][e], t.rolling[2][e]);
+            sp.twisting[k] = t.twisting[e];
+            sp.couple[k] = couple;
+            sp.twisting_couple[k] = Vec3(t.twisting_couple[0][e], t.twisting_couple[1][e], t.twisting_couple[2][e]);
+            sp.cohesion[k] = t.cohesion[e];
+            state.torque[a] -= couple;
+          }
+          state.force[b] += f;
+          state.torque[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
+          if (law.extended) state.torque[b] += sp.couple[k];
+        }
+        t.n = 0;
+      };
+      // Pairs [p0, p1): a scalar head up to the first whole block, whole blocks, a scalar tail.
+      const long p0 = work.range_pair[r], p1 = work.range_pair[r + 1];
+      long k = p0;
+      for (const long head = std::min(p1, (p0 + kb - 1) / kb * kb); k < head; ++k) scalar_pair(k);
+      for (; k + kb <= p1; k += kb) {
+        const int law = kernels ? work.pair_block_law[k / kb] : -1;
+        if (law < 0) {
+          finish();
+          for (long q = k; q < k + kb; ++q) scalar_pair(q);
           continue;
         }
-        // The same sums as add_pair(), with the torques the kernel formed.
-        const Vec3 f(t.force[0][e], t.force[1][e], t.force[2][e]);
-        sp.xi[k] = Vec3(t.xi[0][e], t.xi[1][e], t.xi[2][e]);
-        sp.force[k] = f;
-        state.force[a] += -f;
-        state.torque[a] += Vec3(t.torque_i[0][e], t.torque_i[1][e], t.torque_i[2][e]);
-        if (law.extended) {
-          const Vec3 couple(t.couple[0][e], t.couple[1][e], t.couple[2][e]);
-          sp.rolling[k] = Vec3(t.rolling[0][e], t.rolling[1][e], t.rolling[2][e]);
-          sp.twisting[k] = t.twisting[e];
-          sp.couple[k] = couple;
-          sp.twisting_couple[k] = Vec3(t.twisting_couple[0][e], t.twisting_couple[1][e], t.twisting_couple[2][e]);
-          sp.cohesion[k] = t.cohesion[e];
-          state.torque[a] -= couple;
+        if (law != t_law || t_blocks == chunk_blocks) {
+          finish();
+          t_law = law;
         }
-        state.force[b] += f;
-        state.torque[b] += Vec3(t.torque_j[0][e], t.torque_j[1][e], t.torque_j[2][e]);
-        if (law.extended) state.torque[b] += sp.couple[k];
+        // A cross pair in the block is evaluated again here (its touching flag rewritten with
+        // the same value, the history of a pair that came apart already zero) and then skipped.
+        detail::PairBlock block = arrays;
+        block.key = &sp.key[k];
+        block.xi = sp.xi[k].data();
+        block.touching = &sp.touching[k];
+        if (arrays.rolling) {
+          block.rolling = sp.rolling[k].data();
+          block.twisting = &sp.twisting[k];
+        }
+        detail::sphere_pair_geometry8(block, k, t);
+        ++t_blocks;
       }
-      t.n = 0;
-    };
-    // Pairs [p0, p1): a scalar head up to the first whole block, whole blocks, a scalar tail.
-    const long p0 = work.range_pair[r], p1 = work.range_pair[r + 1];
-    long k = p0;
-    for (const long head = std::min(p1, (p0 + kb - 1) / kb * kb); k < head; ++k) scalar_pair(k);
-    for (; k + kb <= p1; k += kb) {
-      const int law = kernels ? work.pair_block_law[k / kb] : -1;
-      if (law < 0) {
-        finish();
-        for (long q = k; q < k + kb; ++q) scalar_pair(q);
-        continue;
-      }
-      if (law != t_law || t_blocks == chunk_blocks) {
-        finish();
-        t_law = law;
-      }
-      // A cross pair in the block is evaluated again here (its touching flag rewritten with
-      // the same value, the history of a pair that came apart already zero) and then skipped.
-      detail::PairBlock block = arrays;
-      block.key = &sp.key[k];
-      block.xi = sp.xi[k].data();
-      block.touching = &sp.touching[k];
-      if (arrays.rolling) {
-        block.rolling = sp.rolling[k].data();
-        block.twisting = &sp.twisting[k];
-      }
-      detail::sphere_pair_geometry8(block, k, t);
-      ++t_blocks;
-    }
-    finish();
-    for (; k < p1; ++k) scalar_pair(k);
+      finish();
+      for (; k < p1; ++k) scalar_pair(k);
 
-    // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
-    // of plain spheres of one material pair through the vector kernel, as above.
-    auto scalar_wall = [&](long q) {
-      double overlap;
-      const std::uint64_t key = wp.key[q];
-      if (!wall_contact(key, overlap, wp.touching[q] != 0)) {
-        apart(wp, q);
-        return;
+      // Sphere-wall: the wall is the "i" side, n = wall normal, R* = r, m* = body mass. Blocks
+      // of plain spheres of one material pair through the vector kernel, as above.
+      auto scalar_wall = [&](long q) {
+        double overlap;
+        const std::uint64_t key = wp.key[q];
+        if (!wall_contact(key, overlap, wp.touching[q] != 0)) {
+          apart(wp, q);
+          return;
+        }
+        const int s = key_first(key);
+        const Wall& wall = model.walls[key_second(key)];
+        const int body = model.sphere_body[s];
+        const Vec3 p = state.sphere_position[s] - (model.sphere_radius[s] - 0.5 * overlap) * wall.normal;
+        const double share = damping_share(group_of_wall(key), model.sphere_radius[s], overlap);
+        scalar_law(wp, q, model.pair_law(model.sphere_material[s], wall.material), -1, body, 0.0,
+                   model.sphere_radius[s], overlap, wall.normal, p, model.sphere_radius[s], body_mass(body), share);
+        const Vec3& f = wp.force[q];
+        state.force[body] += f;
+        state.torque[body] += (p - state.position[body]).cross(f);
+        if (has_couple(wp, q, true)) state.torque[body] += wp.couple[q];
+      };
+      const long w0 = work.range_wall[r], w1 = work.range_wall[r + 1];
+      long q = w0;
+      for (const long head = std::min(w1, (w0 + kb - 1) / kb * kb); q < head; ++q) scalar_wall(q);
+      for (; q + kb <= w1; q += kb) {
+        const int law = kernels ? work.wall_block_law[q / kb] : -1;
+        if (law < 0) {
+          for (long e = q; e < q + kb; ++e) scalar_wall(e);
+          continue;
+        }
+        double torque[3 * kb], point[3 * kb];
+        detail::WallBlock block{&wp.key[q],
+                                state.sphere_position[0].data(),
+                                model.sphere_radius.data(),
+                                model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
+                                model.body_inv_mass.data(),
+                                state.contact_velocity[0].data(),
+                                state.contact_angular_velocity[0].data(),
+                                model.wall_data.data(),
+                                wp.xi[q].data(),
+                                wp.force[q].data(),
+                                point,
+                                &wp.touching[q],
+                                torque};
+        const PairLaw& wall_law = model.pair_table[law];
+        if (wall_law.extended) {
+          block.angular_momentum = state.angular_momentum[0].data();
+          block.inv_inertia = model.body_inv_inertia.data();
+          block.rolling = wp.rolling[q].data();
+          block.twisting = &wp.twisting[q];
+          block.couple = wp.couple[q].data();
+          block.twisting_couple = wp.twisting_couple[q].data();
+          block.cohesion = &wp.cohesion[q];
+        }
+        const unsigned touching = detail::sphere_walls8(block, wall_law, h);
+        for (int e = 0; e < kb; ++e) {
+          if (!(touching & (1u << e))) continue;
+          const int body = model.sphere_body[key_first(wp.key[q + e])];
+          state.force[body] += wp.force[q + e];
+          state.torque[body] += Vec3(torque[e], torque[kb + e], torque[2 * kb + e]);
+          if (wall_law.extended) state.torque[body] += wp.couple[q + e];
+        }
       }
-      const int s = key_first(key);
-      const Wall& wall = model.walls[key_second(key)];
-      const int body = model.sphere_body[s];
-      const Vec3 p = state.sphere_position[s] - (model.sphere_radius[s] - 0.5 * overlap) * wall.normal;
-      const double share = damping_share(group_of_wall(key), model.sphere_radius[s], overlap);
-      scalar_law(wp, q, model.pair_law(model.sphere_material[s], wall.material), -1, body, 0.0, model.sphere_radius[s], overlap,
-                 wall.normal, p, model.sphere_radius[s], body_mass(body), share);
-      const Vec3& f = wp.force[q];
-      state.force[body] += f;
-      state.torque[body] += (p - state.position[body]).cross(f);
-      if (has_couple(wp, q, true)) state.torque[body] += wp.couple[q];
-    };
-    const long w0 = work.range_wall[r], w1 = work.range_wall[r + 1];
-    long q = w0;
-    for (const long head = std::min(w1, (w0 + kb - 1) / kb * kb); q < head; ++q) scalar_wall(q);
-    for (; q + kb <= w1; q += kb) {
-      const int law = kernels ? work.wall_block_law[q / kb] : -1;
-      if (law < 0) {
-        for (long e = q; e < q + kb; ++e) scalar_wall(e);
-        continue;
-      }
-      double torque[3 * kb], point[3 * kb];
-      detail::WallBlock block{&wp.key[q],
-                                    state.sphere_position[0].data(),
-                                    model.sphere_radius.data(),
-                                    model.spheres_are_bodies ? nullptr : model.sphere_body.data(),
-                                    model.body_inv_mass.data(),
-                                    state.contact_velocity[0].data(),
-                                    state.contact_angular_velocity[0].data(),
-                                    model.wall_data.data(),
-                                    wp.xi[q].data(),
-                                    wp.force[q].data(),
-                                    point,
-                                    &wp.touching[q],
-                                    torque};
-      const PairLaw& wall_law = model.pair_table[law];
-      if (wall_law.extended) {
-        block.angular_momentum = state.angular_momentum[0].data();
-        block.inv_inertia = model.body_inv_inertia.data();
-        block.rolling = wp.rolling[q].data();
-        block.twisting = &wp.twisting[q];
-        block.couple = wp.couple[q].data();
-        block.twisting_couple = wp.twisting_couple[q].data();
-        block.cohesion = &wp.cohesion[q];
-      }
-      const unsigned touching = detail::sphere_walls8(block, wall_law, h);
-      for (int e = 0; e < kb; ++e) {
-        if (!(touching & (1u << e))) continue;
-        const int body = model.sphere_body[key_first(wp.key[q + e])];
-        state.force[body] += wp.force[q + e];
-        state.torque[body] += Vec3(torque[e], torque[kb + e], torque[2 * kb + e]);
-        if (wall_law.extended) state.torque[body] += wp.couple[q + e];
-      }
+      for (; q < w1; ++q) scalar_wall(q);
     }
-    for (; q < w1; ++q) scalar_wall(q);
-  }
   }  // the parallel region
   state.forces_cleared = false;
 }

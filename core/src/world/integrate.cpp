@@ -66,7 +66,8 @@ CLUMPDEM_BODY_STAGE void update_spheres(const WorldModel& model, WorldState& sta
   }
   const Template& t = *model.templates[model.body_template[b]];
   const Mat3 r = quat_to_matrix(state.orientation[b]);
-  for (int k = 0; k < t.n_spheres(); ++k) state.sphere_position[first + k] = state.position[b] + r * t.sphere_centers()[k];
+  for (int k = 0; k < t.n_spheres(); ++k)
+    state.sphere_position[first + k] = state.position[b] + r * t.sphere_centers()[k];
 }
 
 // The square of an upper bound of how far any member centre of the body has moved since the
@@ -74,7 +75,7 @@ CLUMPDEM_BODY_STAGE void update_spheres(const WorldModel& model, WorldState& sta
 // the COM (the chord of a rotation by theta is 2 sin(theta / 2) r_c, and |vec(dq)| =
 // sin(theta / 2)); |x - x0|^2 when r_c = 0.
 CLUMPDEM_BODY_STAGE double squared_displacement_since_rebuild(const WorldModel& model, const WorldState& state,
-                                                                const WorldWorkspace& work, int b) {
+                                                              const WorldWorkspace& work, int b) {
   const double center_radius = model.body_plain_sphere[b] ? 0.0 : model.template_center_radius[model.body_template[b]];
   if (center_radius == 0.0) return (state.position[b] - work.rebuild_position[b]).squaredNorm();
   const Quat dq = quat_mul(state.orientation[b], quat_conj(work.rebuild_orientation[b]));
@@ -89,7 +90,7 @@ CLUMPDEM_BODY_STAGE double squared_displacement_since_rebuild(const WorldModel& 
 // law sees at t + h, the member spheres, and the body's squared displacement since the last
 // rebuild (an upper bound for any member centre, see squared_displacement_since_rebuild).
 CLUMPDEM_BODY_STAGE double kick_drift(const WorldModel& model, WorldState& state, const WorldWorkspace& work, int b,
-                                       double h) {
+                                      double h) {
   const double hh = 0.5 * h;
   const Vec3 accel = state.force[b] * model.body_inv_mass[b] + model.gravity;
   const Vec3 v = state.velocity[b] + accel * hh;
@@ -142,7 +143,7 @@ CLUMPDEM_BODY_STAGE void second_half_kick(const WorldModel& model, WorldState& s
 // forces and torques, used up, are zeroed here, where they are at hand: the contact loop that
 // follows sums into them (state.forces_cleared). Returns the largest squared displacement.
 CLUMPDEM_BODY_STAGE double kick_drift_block(const WorldModel& model, WorldState& state, const WorldWorkspace& work,
-                                             int block, double h, bool second_kick, bool kernels) {
+                                            int block, double h, bool second_kick, bool kernels) {
   constexpr int kb = detail::kKernelBlock;
   const int b0 = kb * block;
   if (kernels && model.plain_block[block]) {
@@ -205,7 +206,8 @@ void place_spheres(const WorldModel& model, WorldState& state) {
 
 double largest_displacement(const WorldModel& model, const WorldState& state, const WorldWorkspace& work) {
   double moved = 0.0;
-  for (int b = 0; b < model.n_bodies(); ++b) moved = std::max(moved, squared_displacement_since_rebuild(model, state, work, b));
+  for (int b = 0; b < model.n_bodies(); ++b)
+    moved = std::max(moved, squared_displacement_since_rebuild(model, state, work, b));
   return moved;
 }
 

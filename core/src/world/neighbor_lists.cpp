@@ -95,8 +95,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // `bucket` is scratch (2 n_first + 1 ints).
 void sort_keys(std::vector<std::uint64_t>& keys, int n_first, std::vector<int>& bucket) {
   bucket.assign(2 * static_cast<std::size_t>(n_first) + 1, 0);
-  int* start = bucket.data();          // start[i]: first slot of bucket i, start[n_first] = size
-  int* next = start + n_first + 1;     // next[i]: bucket i's first slot not yet filled
+  int* start = bucket.data();       // start[i]: first slot of bucket i, start[n_first] = size
+  int* next = start + n_first + 1;  // next[i]: bucket i's first slot not yet filled
   for (std::uint64_t k : keys) ++start[key_first(k) + 1];
   for (int i = 0; i < n_first; ++i) start[i + 1] += start[i];
   std::copy(start, start + n_first, next);
@@ -138,8 +138,10 @@ void build_pair_blocks(const WorldModel& model, const WorldState& state, WorldWo
   block_laws(state.sphere_pairs, work.pair_block_law, [&](long q) {
     const int i = key_first(state.sphere_pairs.key[q]), j = key_second(state.sphere_pairs.key[q]);
     const int law = model.sphere_material[i] * nm + model.sphere_material[j];
-    return model.body_plain_sphere[model.sphere_body[i]] && model.body_plain_sphere[model.sphere_body[j]] && model.pair_table[law].kernel ? law
-                                                                                                                 : -1;
+    return model.body_plain_sphere[model.sphere_body[i]] && model.body_plain_sphere[model.sphere_body[j]] &&
+                   model.pair_table[law].kernel
+               ? law
+               : -1;
   });
   // The same for sphere-wall pairs.
   block_laws(state.wall_pairs, work.wall_block_law, [&](long q) {
@@ -156,7 +158,7 @@ bool rebuild_due(const WorldWorkspace& work, double skin, double moved_sq) {
 }
 
 void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWorkspace& work, BroadPhase& broadphase,
-                             const StepOptions& opt) {
+                            const StepOptions& opt) {
   auto t0 = Clock::now();
   const double sk = opt.skin;
   const int threads = opt.threads;
@@ -219,13 +221,15 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
     keys.reserve((n_sphere_pairs + n_sphere_pairs / 8) / pieces + 1024);
     std::vector<std::pair<int, int>> candidates;
     auto test = [&](int i, int j) {
-      if ((state.sphere_position[i] - state.sphere_position[j]).norm() < model.sphere_radius[i] + model.sphere_radius[j] + sk)
+      if ((state.sphere_position[i] - state.sphere_position[j]).norm() <
+          model.sphere_radius[i] + model.sphere_radius[j] + sk)
         push_key(keys, pair_key(i, j));
     };
     for (long e = n_body_pairs * piece / pieces; e < n_body_pairs * (piece + 1) / pieces; ++e) {
       auto [a, b] = body_pairs[e];
       if (a > b) std::swap(a, b);
-      const int na = model.templates[model.body_template[a]]->n_spheres(), nb = model.templates[model.body_template[b]]->n_spheres();
+      const int na = model.templates[model.body_template[a]]->n_spheres(),
+                nb = model.templates[model.body_template[b]]->n_spheres();
       const int fa = model.body_first_sphere[a], fb = model.body_first_sphere[b];
       if (na == 1 && nb == 1) {
         test(fa, fb);
@@ -241,8 +245,8 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
                                    model.templates[model.body_template[p]]->bounding_radius() +
                                    model.templates[model.body_template[q]]->bounding_radius());
       candidates.clear();
-      model.template_midphase[model.body_template[p]].tree.query_pairs(model.template_midphase[model.body_template[q]].tree, rotation,
-                                                             translation, sk + slack, candidates);
+      model.template_midphase[model.body_template[p]].tree.query_pairs(
+          model.template_midphase[model.body_template[q]].tree, rotation, translation, sk + slack, candidates);
       for (const auto& [ip, jq] : candidates) {
         if (a_is_p)
           test(fa + ip, fb + jq);
@@ -274,7 +278,8 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
         push_key(wall_keys, pair_key(s, w));
     };
     const int b_end = static_cast<int>(static_cast<long>(model.n_bodies()) * (piece + 1) / pieces);
-    for (int b = static_cast<int>(static_cast<long>(model.n_bodies()) * piece / pieces); b < b_end && n_walls > 0; ++b) {
+    for (int b = static_cast<int>(static_cast<long>(model.n_bodies()) * piece / pieces); b < b_end && n_walls > 0;
+         ++b) {
       const Template& t = *model.templates[model.body_template[b]];
       const int first = model.body_first_sphere[b];
       if (t.n_spheres() == 1) {
@@ -286,9 +291,8 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
         const Wall& wall = model.walls[w];
         const double slack = 1e-9 * (sk + state.position[b].norm() + wall.point.norm() + t.bounding_radius());
         members.clear();
-        model.template_midphase[model.body_template[b]].tree.query_plane(r_t * wall.normal,
-                                                               (state.position[b] - wall.point).dot(wall.normal),
-                                                               sk + slack, members);
+        model.template_midphase[model.body_template[b]].tree.query_plane(
+            r_t * wall.normal, (state.position[b] - wall.point).dot(wall.normal), sk + slack, members);
         for (int k : members) wall_test(first + k, w);
       }
     }

@@ -15,7 +15,8 @@ bool World::frame_due(double t) const {
 
 void World::add_writer(std::shared_ptr<Writer> writer, double every) {
   if (!writer) fail("add_writer needs a writer");
-  if (!(every > 0.0) || !std::isfinite(every)) fail("recording interval must be positive and finite (got ", every, " s)");
+  if (!(every > 0.0) || !std::isfinite(every))
+    fail("recording interval must be positive and finite (got ", every, " s)");
   writers_.push_back(WriterEntry{std::move(writer), every, state_.time, 0, false});
 }
 

@@ -42,7 +42,8 @@ double World::kinetic_energy() const {
 
 double World::potential_energy() const {
   double e = 0.0;
-  for (int b = 0; b < n_bodies(); ++b) e -= model_.templates[model_.body_template[b]]->mass() * model_.gravity.dot(state_.position[b]);
+  for (int b = 0; b < n_bodies(); ++b)
+    e -= model_.templates[model_.body_template[b]]->mass() * model_.gravity.dot(state_.position[b]);
   return e;
 }
 
@@ -65,8 +66,8 @@ std::vector<ContactRecord> World::contacts() const {
     const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
     const double overlap = model_.sphere_radius[i] + model_.sphere_radius[j] - dist;
     const Vec3 point = state_.sphere_position[i] + (model_.sphere_radius[i] - 0.5 * overlap) * n;
-    out.push_back(ContactRecord{a, b, i - model_.body_first_sphere[a], j - model_.body_first_sphere[b], -1, point, -n, overlap,
-                                -state_.sphere_pairs.force[k]});
+    out.push_back(ContactRecord{a, b, i - model_.body_first_sphere[a], j - model_.body_first_sphere[b], -1, point, -n,
+                                overlap, -state_.sphere_pairs.force[k]});
     if (state_.sphere_pairs.extended) {  // the couples on a are the opposite of those on b
       const Vec3& twisting = state_.sphere_pairs.twisting_couple[k];
       out.back().rolling_torque = twisting - state_.sphere_pairs.couple[k];
@@ -76,7 +77,8 @@ std::vector<ContactRecord> World::contacts() const {
   }
   for (std::size_t k = 0; k < state_.wall_pairs.size(); ++k) {
     if (!state_.wall_pairs.touching[k]) continue;
-    const int s = key_first(state_.wall_pairs.key[k]), w = key_second(state_.wall_pairs.key[k]), a = model_.sphere_body[s];
+    const int s = key_first(state_.wall_pairs.key[k]), w = key_second(state_.wall_pairs.key[k]),
+              a = model_.sphere_body[s];
     const Wall& wall = model_.walls[w];
     const double overlap = model_.sphere_radius[s] - (state_.sphere_position[s] - wall.point).dot(wall.normal);
     const Vec3 point = state_.sphere_position[s] - (model_.sphere_radius[s] - 0.5 * overlap) * wall.normal;
@@ -95,8 +97,8 @@ std::vector<ContactRecord> World::contacts() const {
 ContactCounts World::count_contacts() const {
   ContactCounts c;
   for (std::size_t k = 0; k < state_.sphere_pairs.size(); ++k)
-    if (state_.sphere_pairs.touching[k] &&
-        model_.sphere_body[key_first(state_.sphere_pairs.key[k])] != model_.sphere_body[key_second(state_.sphere_pairs.key[k])])
+    if (state_.sphere_pairs.touching[k] && model_.sphere_body[key_first(state_.sphere_pairs.key[k])] !=
+                                               model_.sphere_body[key_second(state_.sphere_pairs.key[k])])
       ++c.sphere_sphere;
   for (std::size_t k = 0; k < state_.wall_pairs.size(); ++k)
     if (state_.wall_pairs.touching[k]) ++c.sphere_wall;

@@ -91,7 +91,8 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   if (!position.allFinite()) fail("body position must be finite (got ", fmt(position), ")");
   if (!velocity.allFinite()) fail("body velocity must be finite (got ", fmt(velocity), ")");
   if (!angular_velocity.allFinite()) fail("body angular velocity must be finite (got ", fmt(angular_velocity), ")");
-  if (!orientation.allFinite() || !(orientation.norm() > 0.0)) fail("body orientation must be a finite, non-zero quaternion");
+  if (!orientation.allFinite() || !(orientation.norm() > 0.0))
+    fail("body orientation must be a finite, non-zero quaternion");
   const Quat q = orientation / orientation.norm();
   const Mat3 r = quat_to_matrix(q);
   const int body = n_bodies();
@@ -102,9 +103,9 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   for (std::size_t k = 0; k < centers.size(); ++k)
     for (std::size_t w = 0; w < model_.walls.size(); ++w)
       if ((centers[k] - model_.walls[w].point).dot(model_.walls[w].normal) <= 0.0)
-        fail("body ", body, " at ", fmt(position), ": sphere ", k, " (centre ", fmt(centers[k]),
-             ") lies outside wall ", w, " (plane through ", fmt(model_.walls[w].point), " with inward normal ",
-             fmt(model_.walls[w].normal), ")");
+        fail("body ", body, " at ", fmt(position), ": sphere ", k, " (centre ", fmt(centers[k]), ") lies outside wall ",
+             w, " (plane through ", fmt(model_.walls[w].point), " with inward normal ", fmt(model_.walls[w].normal),
+             ")");
 
   // Template (shared by id) and its material.
   int ti = -1;

@@ -21,10 +21,10 @@ namespace clumpdem::stages {
 
 // What a step reads from the World's settings, fixed for the step.
 struct StepOptions {
-  double h = 0.0;       // time step, s
-  double skin = 0.0;    // Verlet skin in use, m
-  int threads = 1;      // OpenMP threads
-  bool kernels = false; // vector kernels allowed and available
+  double h = 0.0;        // time step, s
+  double skin = 0.0;     // Verlet skin in use, m
+  int threads = 1;       // OpenMP threads
+  bool kernels = false;  // vector kernels allowed and available
   bool filter_buried = true;
   bool body_pair_damping = false;
 };
@@ -37,7 +37,7 @@ constexpr long kParallelMin = 1024;
 #define CLUMPDEM_PRAGMA(x) _Pragma(#x)
 #define CLUMPDEM_PARALLEL_FOR(count) \
   CLUMPDEM_PRAGMA(omp parallel for schedule(static) num_threads(threads) if (threads > 1 && (count) >= kParallelMin))
-#define CLUMPDEM_PARALLEL_FOR_MAX(count, var)                                                             \
+#define CLUMPDEM_PARALLEL_FOR_MAX(count, var)                                                                        \
   CLUMPDEM_PRAGMA(omp parallel for schedule(static) num_threads(threads) if (threads > 1 && (count) >= kParallelMin) \
                       reduction(max : var))
 #else
@@ -69,9 +69,7 @@ inline bool any_nonzero(const Vec3& a, const Vec3& b) { return (or_bits(a, b) & 
 inline bool any_bits(const Vec3& a, const Vec3& b) { return or_bits(a, b) != 0; }
 
 using Clock = std::chrono::steady_clock;
-inline double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Runs f() and adds its wall-clock seconds to `total`; returns what f() returns.
 template <class F>

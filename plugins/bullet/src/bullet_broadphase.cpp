@@ -139,8 +139,8 @@ void LoadableSweep3::load(const std::vector<btVector3>& lower, const std::vector
 
   // The first pairs: sweep the axis the boxes spread most along, test the other two.
   const int sweep = spread[0] >= spread[1] ? (spread[0] >= spread[2] ? 0 : 2) : (spread[1] >= spread[2] ? 1 : 2);
-  std::vector<unsigned> active;        // handles whose interval on `sweep` is open
-  std::vector<unsigned> slot(n + 1);   // each active handle's place in `active`
+  std::vector<unsigned> active;       // handles whose interval on `sweep` is open
+  std::vector<unsigned> slot(n + 1);  // each active handle's place in `active`
   const Edge* list = m_pEdges[sweep];
   for (unsigned k = 1; k <= 2 * n; ++k) {
     const unsigned id = list[k].m_handle;
@@ -258,10 +258,11 @@ void BulletBroadPhase::Impl::fit_world(const Vec3& scene_lo, const Vec3& scene_h
   double half = (scene_hi - scene_lo).maxCoeff();
   if (!std::isfinite(half)) fail("BulletBroadPhase (sweep and prune): boxes span more than a double can hold");
   half = std::max(half, std::ldexp(centre.cwiseAbs().maxCoeff(), -40));  // bounds of nonzero size
-  if (!(half > 0.0)) half = 1.0;                                             // all boxes at the origin
+  if (!(half > 0.0)) half = 1.0;                                         // all boxes at the origin
 
-  const bool outside = broadphase && ((scene_lo.array() < Eigen::Array3d(world_min[0], world_min[1], world_min[2])).any() ||
-                                      (scene_hi.array() > Eigen::Array3d(world_max[0], world_max[1], world_max[2])).any());
+  const bool outside =
+      broadphase && ((scene_lo.array() < Eigen::Array3d(world_min[0], world_min[1], world_min[2])).any() ||
+                     (scene_hi.array() > Eigen::Array3d(world_max[0], world_max[1], world_max[2])).any());
   const bool too_big = broadphase && world_half > kShrink * half;
   if (broadphase && !outside && !too_big && n <= capacity) return;
 
@@ -272,8 +273,7 @@ void BulletBroadPhase::Impl::fit_world(const Vec3& scene_lo, const Vec3& scene_h
   capacity = std::min(kMaxCapacity, std::max(kMinCapacity, 2 * n));
 }
 
-void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
-                                        std::vector<std::pair<int, int>>& pairs) {
+void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) {
   pairs.clear();
   if (boxes.size() > static_cast<std::size_t>(INT_MAX)) fail("BulletBroadPhase: ", boxes.size(), " boxes is too many");
   const int n = static_cast<int>(boxes.size());
@@ -344,8 +344,8 @@ void BulletBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes,
   proxies.reserve(boxes.size());
   for (int i = existing; i < n; ++i) {
     proxies.push_back(broadphase->createProxy(lower[i], upper[i], BOX_SHAPE_PROXYTYPE, index_to_user(i),
-                                              btBroadphaseProxy::DefaultFilter,
-                                              btBroadphaseProxy::AllFilter, &dispatcher));
+                                              btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter,
+                                              &dispatcher));
     held_lower.push_back(lower[i]);
     held_upper.push_back(upper[i]);
   }
@@ -375,8 +375,6 @@ void BulletBroadPhase::find_pairs(const std::vector<Aabb>& boxes, std::vector<st
   impl_->find_pairs(boxes, pairs);
 }
 
-std::string BulletBroadPhase::name() const {
-  return impl_->kind == Kind::dbvt ? "bullet_dbvt" : "bullet_sap";
-}
+std::string BulletBroadPhase::name() const { return impl_->kind == Kind::dbvt ? "bullet_dbvt" : "bullet_sap"; }
 
 }  // namespace clumpdem

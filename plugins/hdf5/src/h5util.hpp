@@ -105,8 +105,7 @@ struct Ops {
 
   [[noreturn]] void fail(const std::string& what) const {
     const std::string stack = take_error_stack();
-    throw std::runtime_error(context + ": " + what + " failed" +
-                             (stack.empty() ? std::string() : ": " + stack));
+    throw std::runtime_error(context + ": " + what + " failed" + (stack.empty() ? std::string() : ": " + stack));
   }
   hid_t check_id(hid_t id, const std::string& what) const {
     if (id < 0) fail(what);
@@ -132,9 +131,9 @@ struct Ops {
   }
   Handle simple_space(const std::vector<hsize_t>& dims, const hsize_t* maxdims = nullptr) const {
     if (dims.empty()) return Handle(check_id(H5Screate(H5S_SCALAR), "creating a dataspace"), H5Sclose);
-    return Handle(check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims),
-                           "creating a dataspace"),
-                  H5Sclose);
+    return Handle(
+        check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims), "creating a dataspace"),
+        H5Sclose);
   }
   // An attribute of shape `dims` (empty: scalar) from `data`.
   void attribute(hid_t object, const std::string& name, hid_t file_type, hid_t mem_type,
@@ -164,18 +163,17 @@ struct Ops {
     attribute(object, name, type.get(), type.get(), {}, &text);
   }
   // A fixed-size, contiguous dataset; a zero-size one is created and left unwritten.
-  void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
-               const std::vector<hsize_t>& dims, const void* data) const {
+  void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+               const void* data) const {
     Handle space = simple_space(dims);
     Handle dcpl = untimed(H5P_DATASET_CREATE);
-    Handle dset(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                    H5P_DEFAULT),
+    Handle dset(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                          "creating dataset '" + name + "'"),
                 H5Dclose);
     hsize_t size = 1;
     for (hsize_t d : dims) size *= d;
-    if (size > 0) check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-                        "writing dataset '" + name + "'");
+    if (size > 0)
+      check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "writing dataset '" + name + "'");
   }
 };
 
@@ -192,8 +190,8 @@ inline Handle create_file(const std::string& path, const std::string& who) {
   if (file < 0) {
     const std::string stack = take_error_stack();
     const std::string reason = create_failure_reason(path);
-    throw std::invalid_argument(who + ": cannot create file '" + path + "': " +
-                                (reason.empty() ? os_reason(stack) : reason));
+    throw std::invalid_argument(who + ": cannot create file '" + path +
+                                "': " + (reason.empty() ? os_reason(stack) : reason));
   }
   return Handle(file, H5Fclose);
 }

@@ -91,10 +91,10 @@ struct Hdf5Writer::Impl : h5::Ops {
     Handle dcpl = untimed(H5P_DATASET_CREATE);
     check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
           "setting the chunking of '" + name + "'");
-    return Handle(check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                      H5P_DEFAULT),
-                           "creating dataset '" + name + "'"),
-                  H5Dclose);
+    return Handle(
+        check_id(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                 "creating dataset '" + name + "'"),
+        H5Dclose);
   }
   // Grows `dset` to frame + 1 frames and writes `data` (one frame, packed) at `frame`.
   void append(hid_t dset, const std::vector<hsize_t>& inner, hid_t mem_type, const void* data,
@@ -123,8 +123,8 @@ struct Hdf5Writer::Impl : h5::Ops {
   // Closes every object and the file; returns false if closing the file failed.
   bool close_all() {
     bool ok = true;
-    for (Handle* h : {&time, &step, &position.dataset, &orientation.dataset, &velocity.dataset,
-                      &angular_velocity.dataset})
+    for (Handle* h :
+         {&time, &step, &position.dataset, &orientation.dataset, &velocity.dataset, &angular_velocity.dataset})
       if (h->reset() < 0) ok = false;
     if (file.reset() < 0) ok = false;
     state = State::ended;

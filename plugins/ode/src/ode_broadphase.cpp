@@ -123,10 +123,10 @@ struct OdeBroadPhase::Impl {
   Kind kind;
   int klass;
   dSpaceID space = nullptr;
-  Vec3 shift = Vec3::Zero();  // the scene point subtracted from every coordinate, m
-  std::vector<dGeomID> geoms;   // one per box index, owned by the space
-  std::vector<double> held;     // the 6 values each geom holds
-  std::vector<double> fresh;    // scratch: this call's 6 values per box
+  Vec3 shift = Vec3::Zero();   // the scene point subtracted from every coordinate, m
+  std::vector<dGeomID> geoms;  // one per box index, owned by the space
+  std::vector<double> held;    // the 6 values each geom holds
+  std::vector<double> fresh;   // scratch: this call's 6 values per box
 };
 
 void OdeBroadPhase::Impl::find_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& pairs) {

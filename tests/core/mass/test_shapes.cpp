@@ -29,7 +29,8 @@ double ellipsoid_area_legendre(double a, double b, double c) {
   const double phi = std::acos(c / a);
   const double k = std::sqrt(a * a * (b * b - c * c) / (b * b * (a * a - c * c)));
   const double s = std::sin(phi), co = std::cos(phi);
-  return 2.0 * M_PI * c * c + 2.0 * M_PI * a * b / s * (std::ellint_2(k, phi) * s * s + std::ellint_1(k, phi) * co * co);
+  return 2.0 * M_PI * c * c +
+         2.0 * M_PI * a * b / s * (std::ellint_2(k, phi) * s * s + std::ellint_1(k, phi) * co * co);
 }
 
 // Oblate spheroid (a = b > c): S = 2 pi a^2 (1 + (1 - e^2) / e atanh(e)), e^2 = 1 - c^2 / a^2.
@@ -171,8 +172,8 @@ TEST(Shapes, VoxelisedVolumesAndInertiasConverge) {
       EXPECT_LT(mp.center_of_mass.norm(), 1e-12);  // the grid is centred on the shape
       EXPECT_LT((mp.inertia - Mat3(mp.inertia.diagonal().asDiagonal())).cwiseAbs().maxCoeff(),
                 1e-12 * mp.inertia.maxCoeff());
-      std::printf("  [voxelised %s dim=%d] volume rel.err %.3e, principal inertia rel.err %.3e\n",
-                  s.describe().c_str(), dim, ev, ei);
+      std::printf("  [voxelised %s dim=%d] volume rel.err %.3e, principal inertia rel.err %.3e\n", s.describe().c_str(),
+                  dim, ev, ei);
       EXPECT_LT(ev, dim == 16 ? 0.04 : dim == 32 ? 0.01 : 0.005);
       EXPECT_LT(ei, dim == 16 ? 0.08 : dim == 32 ? 0.02 : 0.01);
       EXPECT_LT(ev, prev_v);

@@ -396,10 +396,11 @@ TEST(UnionMass, PaperSizedClumpTimingAndBounds) {
     Vec3 m;
     Mat3 ax;
     um.value.principal(m, ax);
-    std::printf("  [paper clump h=%d] %.3f s, cells %ld, mass %.6e kg (rel bound %.2e), |com| %.2e m "
-                "(bound %.2e), principal (%.6e, %.6e, %.6e) (component bound %.2e)\n",
-                h, dt, um.cells, um.value.mass, um.mass_error_bound / um.value.mass, um.value.center_of_mass.norm(),
-                um.center_of_mass_error_bound, m[0], m[1], m[2], um.inertia_error_bound);
+    std::printf(
+        "  [paper clump h=%d] %.3f s, cells %ld, mass %.6e kg (rel bound %.2e), |com| %.2e m "
+        "(bound %.2e), principal (%.6e, %.6e, %.6e) (component bound %.2e)\n",
+        h, dt, um.cells, um.value.mass, um.mass_error_bound / um.value.mass, um.value.center_of_mass.norm(),
+        um.center_of_mass_error_bound, m[0], m[1], m[2], um.inertia_error_bound);
     if (h > 3) {
       // The finer estimate lies within both bounds of the coarser one.
       EXPECT_LE(std::fabs(um.value.mass - prev.value.mass), prev.mass_error_bound + um.mass_error_bound);

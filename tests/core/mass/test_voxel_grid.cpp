@@ -139,7 +139,11 @@ TEST(VoxelGrid, BoundarySamples) {
 
 TEST(VoxelGrid, BadInput) {
   const Vec3 o = Vec3::Zero();
-  EXPECT_TRUE(throws_with([&] { VoxelGrid::make(2, 1, 1, 1.0, o, {0, 0}); }, {"voxel grid is empty (no occupied voxel)"}));
+  EXPECT_TRUE(throws_with(
+      [&] {
+        VoxelGrid::make(2, 1, 1, 1.0, o, {0, 0});
+      },
+      {"voxel grid is empty (no occupied voxel)"}));
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(1, 1, 1, 0.0, o, {1}); }, {"voxel size", "positive"}));
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(1, 1, 1, -0.5, o, {1}); }, {"voxel size", "-0.5"}));
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(1, 1, 1, NAN, o, {1}); }, {"voxel size", "finite"}));

@@ -27,8 +27,8 @@ TEST(MeshCheck, ValidSolidsPass) {
   EXPECT_NO_THROW(transformed(polycube(staircase, 4), some_rotation(), Vec3(1e3, -2e3, 5e2)).check_closed());
   // Two separate solids, a solid with a cavity, and an island inside the cavity.
   EXPECT_NO_THROW(merged({box(), box(Vec3(2, 0, 0), Vec3(3, 1, 1))}).check_closed());
-  EXPECT_NO_THROW(merged({box(Vec3::Zero(), Vec3::Constant(4)), flipped(box(Vec3::Ones(), Vec3::Constant(3)))})
-                      .check_closed());
+  EXPECT_NO_THROW(
+      merged({box(Vec3::Zero(), Vec3::Constant(4)), flipped(box(Vec3::Ones(), Vec3::Constant(3)))}).check_closed());
   EXPECT_NO_THROW(merged({box(Vec3::Zero(), Vec3::Constant(6)), flipped(box(Vec3::Ones(), Vec3::Constant(5))),
                           box(Vec3::Constant(2), Vec3::Constant(4))})
                       .check_closed());

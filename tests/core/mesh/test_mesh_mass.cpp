@@ -23,7 +23,7 @@ Mat3 tonon_inertia(const std::array<Vec3, 4>& p, double density) {
   double x[4], y[4], z[4];
   for (int i = 0; i < 4; ++i) x[i] = p[i][0] - c[0], y[i] = p[i][1] - c[1], z[i] = p[i][2] - c[2];
   const double det = std::abs((p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0])));  // |J| = 6 V
-  auto sq = [](const double* u) {  // sum over i <= j of u_i u_j
+  auto sq = [](const double* u) {                                                    // sum over i <= j of u_i u_j
     double s = 0;
     for (int i = 0; i < 4; ++i)
       for (int j = i; j < 4; ++j) s += u[i] * u[j];
@@ -84,7 +84,8 @@ TEST(MeshMass, TranslatedBoxIsExact) {
 
 TEST(MeshMass, RightTetrahedronIsExact) {
   // (0, e1, e2, e3), density 1: V = 1/6, centroid 1/4, I_xx = 1/80, I_xy = 1/480 (about it).
-  const MassProperties mp = tetrahedron(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)).mass_properties(1.0);
+  const MassProperties mp =
+      tetrahedron(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)).mass_properties(1.0);
   EXPECT_LT(rel(mp.mass, 1.0 / 6.0), 1e-14);
   EXPECT_LT((mp.center_of_mass - Vec3::Constant(0.25)).norm(), 1e-15);
   Mat3 expected = Mat3::Constant(1.0 / 480.0);

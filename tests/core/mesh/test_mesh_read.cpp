@@ -188,9 +188,10 @@ TEST(MeshRead, AsciiStlMalformed) {
   bad = s;
   bad.replace(bad.find("outer loop"), 10, "outer lop");
   expect_read_error("keyword.stl", bad, {"expected 'loop'", "found 'lop'", "line 3"});
-  expect_read_error("twovert.stl",
-                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
-                    {"2 vertices"});
+  expect_read_error(
+      "twovert.stl",
+      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
+      {"2 vertices"});
   expect_read_error("nofacet.stl", "solid nothing here\nendsolid nothing\n", {"no triangles"});
   expect_read_error("junk.stl", "solid t\nendsolid t\ngarbage\n", {"unexpected 'garbage'"});
 }

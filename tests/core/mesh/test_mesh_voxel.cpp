@@ -19,7 +19,7 @@ std::size_t occupied_count(const VoxelGrid& g) {
 }
 
 bool staircase(int i, int j, int k) { return k < 1 + (i + 2 * j) / 3; }  // monotone terrain, heights 1..5
-bool notched(int i, int j, int k) {  // a block with a notch and a tunnel
+bool notched(int i, int j, int k) {                                      // a block with a notch and a tunnel
   if (i == 2 && k >= 3) return false;
   if (j == 1 && k == 1 && i >= 1) return false;
   return true;
@@ -93,7 +93,7 @@ TEST(MeshVoxel, StepWithFacesThroughVoxelCentres) {
   // Caps: the L hexagon in four triangles (the orientation of the whole is fixed by outward()).
   const int cap[4][3] = {{0, 1, 4}, {1, 2, 3}, {1, 3, 4}, {0, 4, 5}};
   for (const auto& t : cap) {
-    m.triangles.push_back({t[0], t[2], t[1]});          // y = 0, normal -y
+    m.triangles.push_back({t[0], t[2], t[1]});              // y = 0, normal -y
     m.triangles.push_back({6 + t[0], 6 + t[1], 6 + t[2]});  // y = 4, normal +y
   }
   for (int k = 0; k < 6; ++k) {

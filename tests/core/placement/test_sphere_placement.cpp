@@ -65,7 +65,8 @@ double ellipsoid_outside(const Vec3& a, const Vec3& p) {
 // sphere, plus the largest gap between lattice points times the sphere radius (an upper bound).
 double outside_excursion(const Shape& s, const Vec3& c, double r) {
   switch (s.kind) {
-    case Shape::Kind::sphere: return std::max(0.0, c.norm() + r - s.size[0]);
+    case Shape::Kind::sphere:
+      return std::max(0.0, c.norm() + r - s.size[0]);
     case Shape::Kind::box: {
       const Vec3 d = c.cwiseAbs() - 0.5 * s.size;
       if (d.maxCoeff() <= 0.0) return std::max(0.0, r + d.maxCoeff());
@@ -214,7 +215,8 @@ TEST(Placement, CountsFallAsSparsityGrows) {
   for (std::size_t i = 0; i < s_sphere.size(); ++i) {
     EXPECT_GE(s_sphere[i], 1u);
     EXPECT_LE(s_sphere[i], 4u);
-    note("sphere dim 16 surface R=" + std::to_string(int(sparsities[i])) + ": spheres", static_cast<double>(s_sphere[i]));
+    note("sphere dim 16 surface R=" + std::to_string(int(sparsities[i])) + ": spheres",
+         static_cast<double>(s_sphere[i]));
   }
   for (const Shape& shape : {Shape::ellipsoid(Vec3(0.03, 0.02, 0.01)), Shape::box(Vec3(0.06, 0.04, 0.02))}) {
     const auto s = counts(shape.voxelize(16), Alg::surface);

@@ -75,8 +75,8 @@ int spheres_without_image(const VoxelGrid& g, const SpherePacking& p, const Grid
   std::map<std::array<long long, 3>, std::vector<std::size_t>> bins;
   auto key = [&](const Vec3& c) {
     const Vec3 q = (c - g.origin) / g.voxel_size;
-    return std::array<long long, 3>{{std::llround(std::floor(q[0])), std::llround(std::floor(q[1])),
-                                     std::llround(std::floor(q[2]))}};
+    return std::array<long long, 3>{
+        {std::llround(std::floor(q[0])), std::llround(std::floor(q[1])), std::llround(std::floor(q[2]))}};
   };
   for (std::size_t s = 0; s < p.radii.size(); ++s) bins[key(p.centers[s])].push_back(s);
   int missing = 0;
@@ -252,7 +252,8 @@ TEST(PlacementSymmetry, SpacingRuleBetweenOrbits) {
           const double d = (p.centers[i] - p.centers[j]).norm();
           bool images = false;
           if (g == &sym && p.radii[i] == p.radii[j])
-            for (const GridMap& m : maps) images = images || (map_point(*g, m, p.centers[i]) - p.centers[j]).norm() < 1e-12;
+            for (const GridMap& m : maps)
+              images = images || (map_point(*g, m, p.centers[i]) - p.centers[j]).norm() < 1e-12;
           if (images) {
             worst_images = std::min(worst_images, d);
             ++image_pairs;

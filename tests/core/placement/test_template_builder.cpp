@@ -165,7 +165,8 @@ TEST(TemplateBuilder, MassSourceSolidOrUnion) {
   const Material mat = paper_material();
   const SolidSource solid = solid_from_shape(Shape::ellipsoid(Vec3(0.03, 0.02, 0.015)), 16);
   const TemplatePtr ts = build_template(solid, mat, build_opts(Alg::medial, 50.0));
-  const TemplatePtr tu = build_template(solid, mat, build_opts(Alg::medial, 50.0, BuildOptions::MassSource::union_of_spheres, 6));
+  const TemplatePtr tu =
+      build_template(solid, mat, build_opts(Alg::medial, 50.0, BuildOptions::MassSource::union_of_spheres, 6));
   const QualityReport &rs = ts->report(), &ru = tu->report();
   EXPECT_EQ(rs.mass_source, "solid");
   EXPECT_EQ(ru.mass_source, "union");
@@ -201,7 +202,8 @@ TEST(TemplateBuilder, SameInputSameTemplate) {
   const SolidSource solid = solid_from_shape(Shape::box(Vec3(0.05, 0.03, 0.02)), 16);
   for (Alg a : {Alg::medial, Alg::surface}) {
     const TemplatePtr t1 = build_template(solid, mat, build_opts(a, 40.0));
-    const TemplatePtr t2 = build_template(solid_from_shape(Shape::box(Vec3(0.05, 0.03, 0.02)), 16), mat, build_opts(a, 40.0));
+    const TemplatePtr t2 =
+        build_template(solid_from_shape(Shape::box(Vec3(0.05, 0.03, 0.02)), 16), mat, build_opts(a, 40.0));
     ASSERT_EQ(t1->n_spheres(), t2->n_spheres());
     for (int i = 0; i < t1->n_spheres(); ++i) {
       ASSERT_EQ(t1->sphere_centers()[i], t2->sphere_centers()[i]);
@@ -353,8 +355,8 @@ TEST(TemplateBuilder, FromSphereUnion) {
 // Exports, read back.
 
 TEST(TemplateBuilder, ExportsReadBack) {
-  const TemplatePtr t =
-      build_template(solid_from_shape(Shape::ellipsoid(Vec3(0.03, 0.02, 0.015)), 12), paper_material(), build_opts(Alg::medial, 50.0));
+  const TemplatePtr t = build_template(solid_from_shape(Shape::ellipsoid(Vec3(0.03, 0.02, 0.015)), 12),
+                                       paper_material(), build_opts(Alg::medial, 50.0));
   const auto& c = t->sphere_centers();
   const auto& r = t->sphere_radii();
   auto same = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::max(std::abs(y), 1e-30); };
@@ -393,7 +395,8 @@ TEST(TemplateBuilder, ExportsReadBack) {
   std::remove(lig.c_str());
 
   EXPECT_TRUE(throws_with([&] { write_yade_clumps(*t, "/nonexistent-dir/x.txt"); }, {"/nonexistent-dir/x.txt"}));
-  EXPECT_TRUE(throws_with([&] { write_liggghts_multisphere(*t, "/nonexistent-dir/y.txt"); }, {"/nonexistent-dir/y.txt"}));
+  EXPECT_TRUE(
+      throws_with([&] { write_liggghts_multisphere(*t, "/nonexistent-dir/y.txt"); }, {"/nonexistent-dir/y.txt"}));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -447,8 +450,9 @@ TEST(TemplateBuilder, BadInputIsRefused) {
 //   build-place/tests/core/test_placement --gtest_filter=TemplateBuilder.PaperSphereTable
 TEST(TemplateBuilder, PaperSphereTable) {
   const Material mat = paper_material();
-  std::printf("| dim | algorithm | R | spheres | volume error | I1 error | surface dev. RMS (voxels) | max (voxels) "
-              "| smoothness (rad) | time (s) |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| dim | algorithm | R | spheres | volume error | I1 error | surface dev. RMS (voxels) | max (voxels) "
+      "| smoothness (rad) | time (s) |\n|---|---|---|---|---|---|---|---|---|---|\n");
   for (int dim : {16, 32}) {
     const SolidSource solid = solid_from_shape(Shape::sphere(0.03), dim);
     const double h = solid.grid.voxel_size;
@@ -457,9 +461,9 @@ TEST(TemplateBuilder, PaperSphereTable) {
       for (double sp : {20.0, 30.0, 50.0, 85.0}) {
         const TemplatePtr t = build_template(solid, mat, build_opts(a, sp));
         const QualityReport& r = t->report();
-        std::printf("| %d | %s | %g | %d | %+.4f | %+.4f | %.3f | %.3f | %.3f | %.2f |\n", dim, algorithm_name(a).c_str(),
-                    sp, r.n_spheres, r.volume_error, r.inertia_error[0], r.surface_deviation_rms / h,
-                    r.surface_deviation_max / h, r.smoothness, r.generation_time);
+        std::printf("| %d | %s | %g | %d | %+.4f | %+.4f | %.3f | %.3f | %.3f | %.2f |\n", dim,
+                    algorithm_name(a).c_str(), sp, r.n_spheres, r.volume_error, r.inertia_error[0],
+                    r.surface_deviation_rms / h, r.surface_deviation_max / h, r.smoothness, r.generation_time);
         if (a == Alg::medial) {
           EXPECT_LT(r.n_spheres, previous);
         }

@@ -43,7 +43,9 @@ TEST_P(BulletKinds, EmptyAndSingleBoxGiveNoPairs) { bp_test::empty_and_single_bo
 TEST_P(BulletKinds, RandomScenesMatchBruteForce) { bp_test::random_scenes(factory(), true); }
 TEST_P(BulletKinds, TouchingLatticeMatchesBruteForce) { bp_test::touching_lattice(factory(), true); }
 TEST_P(BulletKinds, IdenticalAndPointBoxesAllPair) { bp_test::identical_and_point_boxes(factory(), true); }
-TEST_P(BulletKinds, DegenerateBoxesAmongOthersMatchBruteForce) { bp_test::degenerate_boxes_among_others(factory(), true); }
+TEST_P(BulletKinds, DegenerateBoxesAmongOthersMatchBruteForce) {
+  bp_test::degenerate_boxes_among_others(factory(), true);
+}
 TEST_P(BulletKinds, HugeBoxesAmongSmallMatchBruteForce) { bp_test::huge_boxes_among_small(factory(), true); }
 TEST_P(BulletKinds, FlatSceneMatchesBruteForce) { bp_test::flat_scene(factory(), true); }
 TEST_P(BulletKinds, MovingAndAppendedBoxesStillAgree) { bp_test::moving_and_appended(factory(), true); }

@@ -90,8 +90,7 @@ struct Scene {
     if (walls) w.add_box(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), steel);
     w.add_body(ball, Vec3(0.03, 0.03, 0.02), quat_identity(), Vec3(0.1, 0.0, -0.2), Vec3(0.0, 3.0, 0.0));
     w.add_body(ball, Vec3(0.05, 0.03, 0.02), quat_identity(), Vec3(-0.1, 0.0, 0.0));
-    w.add_body(dimer, Vec3(0.05, 0.06, 0.05), Quat(0.9, 0.1, 0.3, -0.2), Vec3(0.0, 0.05, 0.0),
-               Vec3(1.0, -2.0, 0.5));
+    w.add_body(dimer, Vec3(0.05, 0.06, 0.05), Quat(0.9, 0.1, 0.3, -0.2), Vec3(0.0, 0.05, 0.0), Vec3(1.0, -2.0, 0.5));
     w.add_body(ball, Vec3(0.07, 0.07, 0.012), quat_identity(), Vec3(0.0, 0.0, -0.5));
     w.set_dt(1e-5);
   }

@@ -64,6 +64,7 @@ TEST(TemplateFile, BadFilesAreClearErrors) {
   const std::string cut = temp_path("cut.clump.h5");
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   EXPECT_NE(error_of([&] { load_template(cut); }).find("cut.clump.h5"), std::string::npos);
-  EXPECT_NE(error_of([&] { save_template(*Template::sphere(1e-3, rock), "/nonexistent/dir/t.h5"); }).find("does not exist"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { save_template(*Template::sphere(1e-3, rock), "/nonexistent/dir/t.h5"); }).find("does not exist"),
+      std::string::npos);
 }
