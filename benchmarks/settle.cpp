@@ -130,9 +130,9 @@ int main(int argc, char** argv) {
     const double loop = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     const int n = world.n_spheres();
-    long between = 0;
-    for (const ContactRecord& c : world.contacts())
-      if (c.wall < 0 && c.body_a != c.body_b) ++between;
+    // Counted without building contacts()'s records (the peak RSS is read after this), as the
+    // Python script does.
+    const long between = world.count_contacts().sphere_sphere;
     const long rss = peak_rss_bytes();
     std::printf("settle_%s N=%d steps=%ld broadphase=%s", kind.c_str(), n, steps, world.broadphase().name().c_str());
     if (clumps) std::printf(" clumps=%d", world.n_bodies());

@@ -156,23 +156,8 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
 }
 
 unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) {
-  WallBlock lo = b, hi = b;
   double t[2][12];
-  lo.torque = t[0];
-  hi.key += 4;
-  hi.xi += 12;
-  hi.force += 12;
-  hi.point += 12;
-  hi.touching += 4;
-  hi.torque = t[1];
-  if (law.extended) {
-    hi.rolling += 12;
-    hi.twisting += 4;
-    hi.couple += 12;
-    hi.twisting_couple += 12;
-    hi.cohesion += 4;
-  }
-  const unsigned bits = K::walls(lo, law, dt) | (K::walls(hi, law, dt) << 4);
+  const unsigned bits = K::walls<0>(b, law, dt, t[0]) | (K::walls<4>(b, law, dt, t[1]) << 4);
   for (int h = 0; h < 2; ++h)
     for (int c = 0; c < 3; ++c)
       for (int q = 0; q < 4; ++q) b.torque[8 * c + 4 * h + q] = t[h][4 * c + q];
@@ -180,13 +165,7 @@ unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) {
 }
 
 unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& out) {
-  PairBlock hi = b;
-  hi.key += 4;
-  hi.xi += 12;
-  hi.touching += 4;
-  if (hi.rolling) hi.rolling += 12;
-  if (hi.twisting) hi.twisting += 4;
-  return K::pair_geometry(b, first, out) | (K::pair_geometry(hi, first + 4, out) << 4);
+  return K::pair_geometry<0>(b, first, out) | (K::pair_geometry<4>(b, first + 4, out) << 4);
 }
 
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset) {

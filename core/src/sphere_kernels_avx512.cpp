@@ -154,10 +154,10 @@ double kick_drift_spheres8(const SphereBlock& b, const double gravity[3], double
   return K::kick_drift(b, gravity, h, second_kick, clear);
 }
 
-unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) { return K::walls(b, law, dt); }
+unsigned sphere_walls8(const WallBlock& b, const PairLaw& law, double dt) { return K::walls<0>(b, law, dt, b.torque); }
 
 unsigned sphere_pair_geometry8(const PairBlock& b, long first, TouchingPairs& out) {
-  return K::pair_geometry(b, first, out);
+  return K::pair_geometry<0>(b, first, out);
 }
 
 void sphere_pair_law8(const PairBlock& arrays, const PairLaw& law, double dt, TouchingPairs& pairs, int offset) {

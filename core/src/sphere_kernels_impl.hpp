@@ -114,8 +114,8 @@ struct Kernels : Lanes<S> {
   // path's) on the W lanes: overlap, unit normal n (from i to j), relative velocity v, R*, m*;
   // x (the history, as stored) is updated; returns the force on j. `touch`: the lanes that
   // count (the sliding branch is taken only when one of them slides).
-  static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n, const Soa& v, V r_star, V m_star, M touch,
-                     Soa& x) {
+  __attribute__((always_inline)) static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n,
+                                                    const Soa& v, V r_star, V m_star, M touch, Soa& x) {
     ContactLanes<S> c = base_contact(law, overlap, n, v, r_star, m_star);
     HistoryLanes<S> h;
     h.xi = x;
@@ -185,12 +185,15 @@ struct Kernels : Lanes<S> {
     return moved;
   }
 
-  // Pass 1 of the sphere pairs: geometry of the W pairs at `p` (first index `first`);
+  // Pass 1 of the sphere pairs: geometry of the W pairs at `p` from lane0 on (first index `first`);
   // touching flags set, history of pairs that came apart zeroed, the touching ones appended
   // to `out`.
+  template <int lane0>
   static unsigned pair_geometry(const PairBlock& p, long first, TouchingPairs& out) {
+    const std::uint64_t* key = p.key + lane0;
+    std::uint8_t* touching = p.touching + lane0;
     const V zero = S::zero();
-    const I keys = S::load_keys(p.key);
+    const I keys = S::load_keys(key);
     const I si = S::hi32(keys), sj = S::lo32(keys);
     const Soa xi = gather3(p.sphere_position, si), xj = gather3(p.sphere_position, sj);
     const V ri = S::gather(p.sphere_radius, si), rj = S::gather(p.sphere_radius, sj);
@@ -204,20 +207,19 @@ struct Kernels : Lanes<S> {
     const unsigned bits = S::bits(touch);
     // Touching flags, eight bytes at a time: the history of pairs that came apart is zeroed.
     std::uint64_t flags = 0;
-    std::memcpy(&flags, p.touching, W);
+    std::memcpy(&flags, touching, W);
     const unsigned apart = byte_bits(flags) & ~bits;
     if (apart != 0)
-      for (int k = 0; k < W; ++k)
-        if (apart & (1u << k))
-          for (int c = 0; c < 3; ++c) {
-            p.xi[3 * k + c] = 0.0;
-            if (p.rolling) p.rolling[3 * k + c] = 0.0;
+      for (int k = lane0; k < lane0 + W; ++k)
+        if (apart & (1u << (k - lane0))) {
+          for (int c = 0; c < 3; ++c) p.xi[3 * k + c] = 0.0;
+          if (p.rolling) {
+            for (int c = 0; c < 3; ++c) p.rolling[3 * k + c] = 0.0;
+            p.twisting[k] = 0.0;
           }
-    if (apart != 0 && p.twisting)
-      for (int k = 0; k < W; ++k)
-        if (apart & (1u << k)) p.twisting[k] = 0.0;
+        }
     flags = bit_bytes(bits);
-    std::memcpy(p.touching, &flags, W);
+    std::memcpy(touching, &flags, W);
     if (bits == 0) return 0;
     S::compress_keys(out.key + out.n, touch, keys);
     S::compress_keys(out.pair + out.n, touch, S::lane_index(first));
@@ -289,12 +291,13 @@ struct Kernels : Lanes<S> {
     put(t.torque_j, cross(arm_j, force));
   }
 
-  // The sphere-wall slot update of the W pairs at `p` (world.cpp's wall_contact() and slot
-  // update: n the wall normal, R* the sphere radius, m* the body mass); returns the touching
-  // mask.
-  static unsigned walls(const WallBlock& p, const PairLaw& law, double dt) {
+  // The sphere-wall slot update of the W pairs at `p` from lane0 on (the scalar path's
+  // wall_contact() and slot update: n the wall normal, R* the sphere radius, m* the body mass);
+  // their torques into `torque` (x, y, z runs of W); returns the touching mask.
+  template <int lane0>
+  static unsigned walls(const WallBlock& p, const PairLaw& law, double dt, double* torque) {
     const V zero = S::zero(), one = S::set1(1.0);
-    const I keys = S::load_keys(p.key);
+    const I keys = S::load_keys(p.key + lane0);
     const I si = S::hi32(keys), wi8 = S::times8(S::lo32(keys));
     const Soa xs = gather3(p.sphere_position, si);
     const V rs = S::gather(p.sphere_radius, si);
@@ -303,13 +306,13 @@ struct Kernels : Lanes<S> {
     const V overlap = S::sub(rs, dot(sub(xs, wp), n));
     const M touch = S::gt(overlap, zero);
     const unsigned bits = S::bits(touch);
-    for (int k = 0; k < W; ++k) p.touching[k] = static_cast<std::uint8_t>((bits >> k) & 1u);
+    for (int k = 0; k < W; ++k) p.touching[lane0 + k] = static_cast<std::uint8_t>((bits >> k) & 1u);
     const Soa none{zero, zero, zero};
     if (bits == 0) {
-      S::store3(p.xi, S::untranspose(none));
+      S::store3(p.xi + 3 * lane0, S::untranspose(none));
       if (law.extended) {
-        S::store3(p.rolling, S::untranspose(none));
-        S::store(p.twisting, zero);
+        S::store3(p.rolling + 3 * lane0, S::untranspose(none));
+        S::store(p.twisting + lane0, zero);
       }
       return 0;
     }
@@ -318,7 +321,7 @@ struct Kernels : Lanes<S> {
     const V m_star = S::div(one, S::gather(p.inv_mass, body));
     const Soa arm = sub(point, xs);
     const Soa v = add(gather3(p.contact_velocity, body), cross(gather3(p.contact_angular_velocity, body), arm));
-    Soa x = S::transpose(S::load3(p.xi));
+    Soa x = S::transpose(S::load3(p.xi + 3 * lane0));
     Soa force;
     if (!law.extended) {
       force = contact(law, dt, overlap, n, v, rs, m_star, touch, x);
@@ -333,20 +336,20 @@ struct Kernels : Lanes<S> {
       c.area = law.cohesion == CohesionModel::sjkr
                    ? S::mul(S::set1(kPi), S::mul(overlap, S::sub(S::mul(S::set1(2.0), rs), overlap)))
                    : zero;
-      HistoryLanes<S> h{x, S::transpose(S::load3(p.rolling)), S::loadu(p.twisting)};
+      HistoryLanes<S> h{x, S::transpose(S::load3(p.rolling + 3 * lane0)), S::loadu(p.twisting + lane0)};
       const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::lanes>(law, dt, c, touch, h);
       x = h.xi;
       force = r.force;
-      S::store3(p.rolling, S::untranspose(select(touch, h.rolling, none)));
-      S::store(p.twisting, S::blend(touch, h.twisting, zero));
-      S::store3(p.couple, S::untranspose(add(r.rolling_torque, r.twisting_torque)));
-      S::store3(p.twisting_couple, S::untranspose(r.twisting_torque));
-      S::store(p.cohesion, r.cohesion_force);
+      S::store3(p.rolling + 3 * lane0, S::untranspose(select(touch, h.rolling, none)));
+      S::store(p.twisting + lane0, S::blend(touch, h.twisting, zero));
+      S::store3(p.couple + 3 * lane0, S::untranspose(add(r.rolling_torque, r.twisting_torque)));
+      S::store3(p.twisting_couple + 3 * lane0, S::untranspose(r.twisting_torque));
+      S::store(p.cohesion + lane0, r.cohesion_force);
     }
-    S::store3(p.xi, S::untranspose(select(touch, x, none)));
-    S::store3(p.force, S::untranspose(force));
-    S::store3(p.point, S::untranspose(point));
-    store_soa(p.torque, cross(arm, force));
+    S::store3(p.xi + 3 * lane0, S::untranspose(select(touch, x, none)));
+    S::store3(p.force + 3 * lane0, S::untranspose(force));
+    S::store3(p.point + 3 * lane0, S::untranspose(point));
+    store_soa(torque, cross(arm, force));
     return bits;
   }
 };

@@ -360,6 +360,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       const long p0 = work.range_pair[r], p1 = work.range_pair[r + 1];
       long k = p0;
       for (const long head = std::min(p1, (p0 + kb - 1) / kb * kb); k < head; ++k) scalar_pair(k);
+      detail::PairBlock block = arrays;  // its slots set per block below
       for (; k + kb <= p1; k += kb) {
         const int law = kernels ? work.pair_block_law[k / kb] : -1;
         if (law < 0) {
@@ -373,7 +374,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         }
         // A cross pair in the block is evaluated again here (its touching flag rewritten with
         // the same value, the history of a pair that came apart already zero) and then skipped.
-        detail::PairBlock block = arrays;
         block.key = &sp.key[k];
         block.xi = sp.xi[k].data();
         block.touching = &sp.touching[k];
