@@ -6,15 +6,10 @@
 #include <utility>
 #include <vector>
 
+#include "clumpdem/aabb.hpp"
 #include "clumpdem/types.hpp"
 
 namespace clumpdem {
-
-// An axis-aligned bounding box, m.
-struct Aabb {
-  Vec3 lower;
-  Vec3 upper;
-};
 
 // Candidate pairs of boxes that overlap (closed intervals on every axis).
 class BroadPhase {

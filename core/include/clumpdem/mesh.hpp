@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "clumpdem/broadphase.hpp"
+#include "clumpdem/aabb.hpp"
 #include "clumpdem/mass_properties.hpp"
 #include "clumpdem/types.hpp"
 #include "clumpdem/voxel_grid.hpp"
