@@ -13,6 +13,7 @@
 // transposed copies ("Soa": x, y, z of the W bodies).
 
 #include "contact/law.hpp"
+#include "contact/assembly.hpp"
 
 template <class S>
 struct Kernels : Lanes<S> {
@@ -43,6 +44,7 @@ struct Kernels : Lanes<S> {
   using L::scale;
   using L::select;
   using L::sub;
+  using Asm = ContactAssembly<S>;
 
   // The low bits of W bytes as a mask, and a mask as W bytes of 0 or 1 (4 at a time: the
   // products below carry nothing between bytes).
@@ -82,46 +84,6 @@ struct Kernels : Lanes<S> {
   // |q|^2 as Eigen forms it for a Vector4d, in two lanes: (w^2 + y^2) + (x^2 + z^2).
   static V norm_sq(V w, V x, V y, V z) {
     return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
-  }
-
-  static constexpr double kPi = 3.14159265358979323846;
-  // The kinematics every law reads (the scalar path's ContactLanes for one contact).
-  static ContactLanes<S> base_contact(const PairLaw& law, V overlap, const Soa& n, const Soa& v, V r_star, V m_star) {
-    ContactLanes<S> c;
-    c.overlap = overlap;
-    c.n = n;
-    c.v = v;
-    c.r_star = r_star;
-    c.m_star = m_star;
-    c.zeta_n = S::set1(law.zeta_n);
-    c.zeta_t = S::set1(law.zeta_t);
-    return c;
-  }
-  // 1 / (I + m r^2) of a body from 1 / I and 1 / m (epsd's I_r).
-  static V rolling_compliance(V inv_inertia, V inv_mass, V r) {
-    const V one = S::set1(1.0);
-    return S::div(one, S::add(S::div(one, inv_inertia), S::div(S::mul(r, r), inv_mass)));
-  }
-  // world/contact_pass.cpp's sphere_cap_radius_sq(): the squared radius of the intersection circle.
-  static V cap_radius_sq(V ri, V rj, V d) {
-    const V c = S::sub(S::add(ri, rj), d), diff = S::sub(ri, rj), sum = S::add(ri, rj);
-    const V c2 = S::mul(c, c);
-    const V a2 = S::div(S::mul(S::sub(c2, S::mul(diff, diff)), S::sub(S::mul(sum, sum), c2)), S::mul(S::set1(4.0), c2));
-    return S::blend(S::gt(c, S::zero()), a2, S::mul(ri, ri));
-  }
-
-  // The default contact law (contact/law.hpp, Features::basic: the same source as the scalar
-  // path's) on the W lanes: overlap, unit normal n (from i to j), relative velocity v, R*, m*;
-  // x (the history, as stored) is updated; returns the force on j. `touch`: the lanes that
-  // count (the sliding branch is taken only when one of them slides).
-  __attribute__((always_inline)) static Soa contact(const PairLaw& law, double dt, V overlap, const Soa& n,
-                                                    const Soa& v, V r_star, V m_star, M touch, Soa& x) {
-    ContactLanes<S> c = base_contact(law, overlap, n, v, r_star, m_star);
-    HistoryLanes<S> h;
-    h.xi = x;
-    const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, touch, h);
-    x = h.xi;
-    return r.force;
   }
 
   // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
@@ -243,15 +205,19 @@ struct Kernels : Lanes<S> {
     const V overlap = S::sub(S::add(ri, rj), dist);
     const Soa n =
         select(S::gt(dist, zero), Soa{S::div(d.x, dist), S::div(d.y, dist), S::div(d.z, dist)}, Soa{zero, zero, one});
-    const Soa point = add(xi, scale(S::sub(ri, S::mul(S::set1(0.5), overlap)), n));
+    const Soa point = Asm::pair_point(xi, ri, overlap, n);
     const I ba = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
     const I bb = p.sphere_body ? S::gather_int(p.sphere_body, sj) : sj;
-    const V m_star = S::div(one, S::add(S::gather(p.inv_mass, ba), S::gather(p.inv_mass, bb)));
-    const V r_star = S::div(S::mul(ri, rj), S::add(ri, rj));
+    // The two sides (a plain sphere's centre is its body's position), and the law's input from
+    // contact/assembly.hpp, as the scalar path forms it.
+    BodyLanes<S> bi{xi, gather3(p.contact_velocity, ba), gather3(p.contact_angular_velocity, ba),
+                    {}, S::gather(p.inv_mass, ba),       zero,
+                    ri};
+    BodyLanes<S> bj{xj, gather3(p.contact_velocity, bb), gather3(p.contact_angular_velocity, bb),
+                    {}, S::gather(p.inv_mass, bb),       zero,
+                    rj};
+    const V r_star = Asm::pair_r_star(ri, rj);
     const Soa arm_i = sub(point, xi), arm_j = sub(point, xj);
-    const Soa va = add(gather3(p.contact_velocity, ba), cross(gather3(p.contact_angular_velocity, ba), arm_i));
-    const Soa vb = add(gather3(p.contact_velocity, bb), cross(gather3(p.contact_angular_velocity, bb), arm_j));
-    const Soa v = sub(vb, va);
     Soa x = gather3(p.xi, pair);
     const M all = S::gt(one, zero);
     auto put = [&](double(&col)[3][TouchingPairs::kCapacity], const Soa& a) {
@@ -261,19 +227,17 @@ struct Kernels : Lanes<S> {
     };
     Soa force;
     if (!law.extended) {
-      force = contact(law, dt, overlap, n, v, r_star, m_star, all, x);
+      const ContactLanes<S> c = Asm::template contact<false, false>(law, overlap, n, point, r_star, one, bi, bj);
+      HistoryLanes<S> h;
+      h.xi = x;
+      force = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, all, h).force;
+      x = h.xi;
     } else {
-      // The terms of the rolling, twisting and cohesion sub-models, as the scalar path forms
-      // them (world/contact_pass.cpp's scalar_law()).
-      ContactLanes<S> c = base_contact(law, overlap, n, v, r_star, m_star);
-      c.w = sub(gather3(p.contact_angular_velocity, bb), gather3(p.contact_angular_velocity, ba));
-      const V ii_a = S::gather(p.inv_inertia, ba), ii_b = S::gather(p.inv_inertia, bb);
-      c.w_half = sub(scale(ii_b, gather3(p.angular_momentum, bb)), scale(ii_a, gather3(p.angular_momentum, ba)));
-      c.inv_inertia_sum = S::add(ii_b, ii_a);
-      const V comp_b = rolling_compliance(ii_b, S::gather(p.inv_mass, bb), rj);
-      const V comp_a = rolling_compliance(ii_a, S::gather(p.inv_mass, ba), ri);
-      c.rolling_inertia = S::div(one, S::add(comp_b, comp_a));
-      c.area = law.cohesion == CohesionModel::sjkr ? S::mul(S::set1(kPi), cap_radius_sq(ri, rj, overlap)) : zero;
+      bi.inv_inertia = S::gather(p.inv_inertia, ba);
+      bj.inv_inertia = S::gather(p.inv_inertia, bb);
+      bi.w_half = scale(bi.inv_inertia, gather3(p.angular_momentum, ba));
+      bj.w_half = scale(bj.inv_inertia, gather3(p.angular_momentum, bb));
+      const ContactLanes<S> c = Asm::template contact<false, true>(law, overlap, n, point, r_star, one, bi, bj);
       HistoryLanes<S> h{x, gather3(p.rolling, pair), S::gather(p.twisting, pair)};
       const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::lanes>(law, dt, c, all, h);
       x = h.xi;
@@ -316,26 +280,25 @@ struct Kernels : Lanes<S> {
       }
       return 0;
     }
-    const Soa point = sub(xs, scale(S::sub(rs, S::mul(S::set1(0.5), overlap)), n));
+    const Soa point = Asm::wall_point(xs, rs, overlap, n);
     const I body = p.sphere_body ? S::gather_int(p.sphere_body, si) : si;
-    const V m_star = S::div(one, S::gather(p.inv_mass, body));
+    BodyLanes<S> bs{xs, gather3(p.contact_velocity, body), gather3(p.contact_angular_velocity, body),
+                    {}, S::gather(p.inv_mass, body),       zero,
+                    rs};
     const Soa arm = sub(point, xs);
-    const Soa v = add(gather3(p.contact_velocity, body), cross(gather3(p.contact_angular_velocity, body), arm));
     Soa x = S::transpose(S::load3(p.xi + 3 * lane0));
     Soa force;
     if (!law.extended) {
-      force = contact(law, dt, overlap, n, v, rs, m_star, touch, x);
+      const ContactLanes<S> c = Asm::template contact<true, false>(law, overlap, n, point, rs, one, bs, bs);
+      HistoryLanes<S> h;
+      h.xi = x;
+      force = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, touch, h).force;
+      x = h.xi;
     } else {
       // As pair_law(); the wall is the i side and does not move.
-      ContactLanes<S> c = base_contact(law, overlap, n, v, rs, m_star);
-      c.w = gather3(p.contact_angular_velocity, body);
-      const V ii = S::gather(p.inv_inertia, body);
-      c.w_half = scale(ii, gather3(p.angular_momentum, body));
-      c.inv_inertia_sum = ii;
-      c.rolling_inertia = S::div(one, rolling_compliance(ii, S::gather(p.inv_mass, body), rs));
-      c.area = law.cohesion == CohesionModel::sjkr
-                   ? S::mul(S::set1(kPi), S::mul(overlap, S::sub(S::mul(S::set1(2.0), rs), overlap)))
-                   : zero;
+      bs.inv_inertia = S::gather(p.inv_inertia, body);
+      bs.w_half = scale(bs.inv_inertia, gather3(p.angular_momentum, body));
+      const ContactLanes<S> c = Asm::template contact<true, true>(law, overlap, n, point, rs, one, bs, bs);
       HistoryLanes<S> h{x, S::transpose(S::load3(p.rolling + 3 * lane0)), S::loadu(p.twisting + lane0)};
       const ResultLanes<S> r = ContactLaw<S>::template evaluate<Features::lanes>(law, dt, c, touch, h);
       x = h.xi;

@@ -35,6 +35,7 @@ struct ScalarLane {
 };
 
 #include "contact/law.hpp"
+#include "contact/assembly.hpp"
 
 using Lane = ScalarLane;
 using Soa = ScalarLane::Soa;
@@ -42,5 +43,6 @@ using Law = ContactLaw<ScalarLane>;
 using Contact = ContactLanes<ScalarLane>;
 using History = HistoryLanes<ScalarLane>;
 using Result = ResultLanes<ScalarLane>;
+using Body = BodyLanes<ScalarLane>;
 
 }  // namespace clumpdem::detail::scalar

@@ -19,13 +19,6 @@ namespace clumpdem::stages {
 
 namespace {
 
-// The squared radius of the circle in which two spheres (radii r_i, r_j) overlapping by d
-// intersect: with the distance c = r_i + r_j - d, ((c^2 - (r_i - r_j)^2) ((r_i + r_j)^2 - c^2)) / (4 c^2).
-double sphere_cap_radius_sq(double r_i, double r_j, double d) {
-  const double c = r_i + r_j - d, diff = r_i - r_j, sum = r_i + r_j;
-  return c > 0.0 ? (c * c - diff * diff) * (sum * sum - c * c) / (4.0 * c * c) : r_i * r_i;
-}
-
 // A contact of member `local` of `body` at the surface point s (the point of its undeformed
 // surface on the contact normal) is buried when s lies inside another member k of the same
 // body by more than a relative 1e-6: |s - c_k| < r_k (1 - 1e-6). Only members that overlap
@@ -52,10 +45,6 @@ bool buried(const WorldModel& model, const WorldState& state, int body, int loca
 void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt) {
   const double h = opt.h;
   const int threads = opt.threads;
-  auto surface_velocity = [&](int body, const Vec3& p) {
-    return Vec3(state.contact_velocity[body] + state.contact_angular_velocity[body].cross(p - state.position[body]));
-  };
-  auto body_mass = [&](int body) { return 1.0 / model.body_inv_mass[body]; };
 
   // Whether a JKR contact in tension (overlap <= 0) that touched at the last evaluation holds.
   auto held_in_tension = [&](int mat_i, int mat_j, double overlap, double r_star) {
@@ -148,52 +137,56 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   // The law (contact/law.hpp) on one contact by the scalar path: body a the i side (null
   // for a wall), body b the j side, sphere radii r_i (0 for a wall) and r_j; the slot's
   // history updated, its force (and in extended lists its couples and cohesive force) set.
-  auto scalar_law = [&](PairList& list, long k, const PairLaw& law, int a, int b, double r_i, double r_j,
-                        double overlap, const Vec3& n, const Vec3& p, double r_star, double m_star, double share) {
+  // One side of a contact for the assembly (contact/assembly.hpp): body b's centre of mass,
+  // the contact velocities and 1/m, its member's radius r, and for extended laws 1/I_min and
+  // omega from the stored angular momentum (L(t + h/2) while stepping).
+  using detail::scalar::Body;
+  auto lanes = [](const Vec3& v) { return detail::scalar::Soa{v[0], v[1], v[2]}; };
+  auto vec = [](const detail::scalar::Soa& v) { return Vec3(v.x, v.y, v.z); };
+  auto side = [&](int b, double r, bool extended) {
+    Body s{lanes(state.position[b]),
+           lanes(state.contact_velocity[b]),
+           lanes(state.contact_angular_velocity[b]),
+           {},
+           model.body_inv_mass[b],
+           0.0,
+           r};
+    if (extended) {
+      s.inv_inertia = model.body_max_inv_inertia(b);
+      s.w_half = lanes(model.body_isotropic[b]
+                           ? Vec3(state.angular_momentum[b] * model.body_inv_inertia[b])
+                           : angular_velocity_of(state.orientation[b], state.angular_momentum[b],
+                                                 model.templates[model.body_template[b]]->principal_inertia()));
+    }
+    return s;
+  };
+  // The law (contact/law.hpp) on one contact by the scalar path: sides i (unread for a wall) and
+  // j, overlap, normal, contact point, R* and damping share; the slot's history updated, its
+  // force (and in extended lists its couples and cohesive force) set.
+  auto scalar_law = [&](PairList& list, long k, const PairLaw& law, bool wall, const Body& i, const Body& j,
+                        double overlap, const Vec3& n, const Vec3& p, double r_star, double share) {
     using namespace detail::scalar;
-    auto lanes = [](const Vec3& v) { return Soa{v[0], v[1], v[2]}; };
-    const Vec3 v = a >= 0 ? Vec3(surface_velocity(b, p) - surface_velocity(a, p)) : surface_velocity(b, p);
-    Contact c{};
-    c.overlap = overlap;
-    c.n = lanes(n);
-    c.v = lanes(v);
-    c.r_star = r_star;
-    c.m_star = m_star;
-    c.zeta_n = law.zeta_n * share;
-    c.zeta_t = law.zeta_t * share;
+    using Asm = ContactAssembly<Lane>;
+    const Soa nl = lanes(n), pl = lanes(p);
+    const Contact c = law.extended ? (wall ? Asm::contact<true, true>(law, overlap, nl, pl, r_star, share, i, j)
+                                           : Asm::contact<false, true>(law, overlap, nl, pl, r_star, share, i, j))
+                                   : (wall ? Asm::contact<true, false>(law, overlap, nl, pl, r_star, share, i, j)
+                                           : Asm::contact<false, false>(law, overlap, nl, pl, r_star, share, i, j));
     History hist{lanes(list.xi[k]), {}, 0.0};
     if (law.extended) {
-      const Vec3 w_i = a >= 0 ? state.contact_angular_velocity[a] : Vec3::Zero();
-      c.w = lanes(state.contact_angular_velocity[b] - w_i);
-      // omega from the stored angular momenta, L(t + h/2) while stepping.
-      auto half_step = [&](int body) {
-        return model.body_isotropic[body]
-                   ? Vec3(state.angular_momentum[body] * model.body_inv_inertia[body])
-                   : angular_velocity_of(state.orientation[body], state.angular_momentum[body],
-                                         model.templates[model.body_template[body]]->principal_inertia());
-      };
-      c.w_half = lanes(half_step(b) - (a >= 0 ? half_step(a) : Vec3::Zero()));
-      c.inv_inertia_sum = model.body_max_inv_inertia(b) + (a >= 0 ? model.body_max_inv_inertia(a) : 0.0);
-      // I_r = 1 / sum 1/(I + m r^2) over the bodies (a wall adds nothing).
-      auto rolling_compliance = [&](int body, double r) {
-        return 1.0 / (1.0 / model.body_max_inv_inertia(body) + r * r / model.body_inv_mass[body]);
-      };
-      c.rolling_inertia = 1.0 / (rolling_compliance(b, r_j) + (a >= 0 ? rolling_compliance(a, r_i) : 0.0));
-      if (law.cohesion == CohesionModel::sjkr)
-        c.area = M_PI * (a >= 0 ? sphere_cap_radius_sq(r_i, r_j, overlap) : overlap * (2.0 * r_j - overlap));
       hist.rolling = lanes(list.rolling[k]);
       hist.twisting = list.twisting[k];
     }
     const Result r = Law::evaluate<Features::all>(law, h, c, true, hist);
-    list.xi[k] = Vec3(hist.xi.x, hist.xi.y, hist.xi.z);
-    list.force[k] = Vec3(r.force.x, r.force.y, r.force.z);
+    list.xi[k] = vec(hist.xi);
+    list.force[k] = vec(r.force);
     list.touching[k] = 1;
     if (list.extended) {
-      const Vec3 twisting(r.twisting_torque.x, r.twisting_torque.y, r.twisting_torque.z);
-      list.couple[k] = Vec3(r.rolling_torque.x, r.rolling_torque.y, r.rolling_torque.z) + twisting;
+      const Vec3 twisting = vec(r.twisting_torque);
+      list.couple[k] = vec(r.rolling_torque) + twisting;
       list.twisting_couple[k] = twisting;
       list.cohesion[k] = r.cohesion_force;
-      list.rolling[k] = Vec3(hist.rolling.x, hist.rolling.y, hist.rolling.z);
+      list.rolling[k] = vec(hist.rolling);
       list.twisting[k] = hist.twisting;
     }
   };
@@ -216,13 +209,14 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       return false;
     }
     const int i = key_first(key), j = key_second(key);
-    const int a = model.sphere_body[i], b = model.sphere_body[j];
-    p = state.sphere_position[i] + (model.sphere_radius[i] - 0.5 * overlap) * n;
-    const double m_star = 1.0 / (model.body_inv_mass[a] + model.body_inv_mass[b]);  // ma mb / (ma + mb)
-    const double r_star = sphere_r_star(key);
+    const double ri = model.sphere_radius[i], rj = model.sphere_radius[j];
+    using Asm = detail::scalar::ContactAssembly<detail::scalar::Lane>;
+    p = vec(Asm::pair_point(lanes(state.sphere_position[i]), ri, overlap, lanes(n)));
+    const double r_star = Asm::pair_r_star(ri, rj);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
-    scalar_law(sp, k, model.pair_law(model.sphere_material[i], model.sphere_material[j]), a, b, model.sphere_radius[i],
-               model.sphere_radius[j], overlap, n, p, r_star, m_star, share);
+    const PairLaw& law = model.pair_law(model.sphere_material[i], model.sphere_material[j]);
+    scalar_law(sp, k, law, false, side(model.sphere_body[i], ri, law.extended),
+               side(model.sphere_body[j], rj, law.extended), overlap, n, p, r_star, share);
     return true;
   };
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
@@ -399,10 +393,13 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const int s = key_first(key);
         const Wall& wall = model.walls[key_second(key)];
         const int body = model.sphere_body[s];
-        const Vec3 p = state.sphere_position[s] - (model.sphere_radius[s] - 0.5 * overlap) * wall.normal;
-        const double share = damping_share(group_of_wall(key), model.sphere_radius[s], overlap);
-        scalar_law(wp, q, model.pair_law(model.sphere_material[s], wall.material), -1, body, 0.0,
-                   model.sphere_radius[s], overlap, wall.normal, p, model.sphere_radius[s], body_mass(body), share);
+        const double rs = model.sphere_radius[s];
+        using Asm = detail::scalar::ContactAssembly<detail::scalar::Lane>;
+        const Vec3 p = vec(Asm::wall_point(lanes(state.sphere_position[s]), rs, overlap, lanes(wall.normal)));
+        const double share = damping_share(group_of_wall(key), rs, overlap);
+        const PairLaw& law = model.pair_law(model.sphere_material[s], wall.material);
+        const Body sphere = side(body, rs, law.extended);
+        scalar_law(wp, q, law, true, sphere, sphere, overlap, wall.normal, p, rs, share);
         const Vec3& f = wp.force[q];
         state.force[body] += f;
         state.torque[body] += (p - state.position[body]).cross(f);

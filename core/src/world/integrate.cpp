@@ -185,10 +185,12 @@ double body_pass(const WorldModel& model, WorldState& state, const WorldWorkspac
   const int threads = opt.threads;
   const int nb = model.n_bodies();
   const int n_blocks = (nb + detail::kKernelBlock - 1) / detail::kKernelBlock;
+  const double h = opt.h;  // locals, not re-read from opt after every store into the state
+  const bool kernels = opt.kernels;
   double moved = 0.0;
   CLUMPDEM_PARALLEL_FOR_MAX(nb, moved)
   for (int k = 0; k < n_blocks; ++k)
-    moved = std::max(moved, kick_drift_block(model, state, work, k, opt.h, second_kick, opt.kernels));
+    moved = std::max(moved, kick_drift_block(model, state, work, k, h, second_kick, kernels));
   state.forces_cleared = !state.external_loads;
   return moved;
 }
