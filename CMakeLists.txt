@@ -49,7 +49,8 @@ if(CLUMPDEM_BUILD_TESTS)
   find_program(CLUMPDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
   if(CLUMPDEM_CLANG_FORMAT)
     add_test(NAME Format.ClangFormat COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/format.sh --check)
-    set_tests_properties(Format.ClangFormat PROPERTIES ENVIRONMENT "CLANG_FORMAT=${CLUMPDEM_CLANG_FORMAT}")
+    set_tests_properties(Format.ClangFormat PROPERTIES ENVIRONMENT "CLANG_FORMAT=${CLUMPDEM_CLANG_FORMAT}"
+                         SKIP_RETURN_CODE 77)
   endif()
 endif()
 
