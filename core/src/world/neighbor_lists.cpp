@@ -157,15 +157,21 @@ bool rebuild_due(const WorldWorkspace& work, double skin, double moved_sq) {
   return skin != work.built_skin || moved_sq > 0.25 * work.built_skin * work.built_skin;
 }
 
-void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWorkspace& work, BroadPhase& broadphase,
-                            const StepOptions& opt) {
-  auto t0 = Clock::now();
+namespace {
+// Pieces of the loops of a rebuild, one per thread (each filling its own key list; the lists
+// are joined and sorted, so the result does not depend on the split).
+int rebuild_pieces(const WorldModel& model, const StepOptions& opt) {
+  return opt.threads > 1 && model.n_bodies() >= kParallelMin ? opt.threads : 1;
+}
+}  // namespace
+
+BodyPairs find_body_pairs(const WorldModel& model, WorldState& state, BroadPhase& broadphase, const StepOptions& opt) {
   const double sk = opt.skin;
   const int threads = opt.threads;
-  // Pieces of the loops below, one per thread (each filling its own key list; the lists are
-  // joined and sorted, so the result does not depend on the split).
-  const int pieces = threads > 1 && model.n_bodies() >= kParallelMin ? threads : 1;
-  const std::size_t n_sphere_pairs = state.sphere_pairs.size(), n_wall_pairs = state.wall_pairs.size();
+  const int pieces = rebuild_pieces(model, opt);
+  BodyPairs out;
+  out.old_sphere_pairs = state.sphere_pairs.size();
+  out.old_wall_pairs = state.wall_pairs.size();
   for (PairList* l : {&state.sphere_pairs, &state.wall_pairs}) {
     std::vector<Vec3>().swap(l->force);
     std::vector<Vec3>().swap(l->couple);
@@ -188,12 +194,18 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
     }
     boxes[b] = box;
   }
-  std::vector<std::pair<int, int>> body_pairs;
   broadphase.set_threads(pieces);
-  broadphase.find_pairs(boxes, body_pairs);
-  std::vector<Aabb>().swap(boxes);
-  auto t1 = Clock::now();
-  work.stage_times.broadphase += std::chrono::duration<double>(t1 - t0).count();
+  broadphase.find_pairs(boxes, out.pairs);
+  return out;
+}
+
+void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt,
+                      BodyPairs& candidates) {
+  const double sk = opt.skin;
+  const int threads = opt.threads;
+  const int pieces = rebuild_pieces(model, opt);
+  const std::size_t n_sphere_pairs = candidates.old_sphere_pairs, n_wall_pairs = candidates.old_wall_pairs;
+  const std::vector<std::pair<int, int>>& body_pairs = candidates.pairs;
 
   // The pieces' key lists joined into the first (each other piece returned once copied).
   auto join = [](std::vector<std::vector<std::uint64_t>>& parts) {
@@ -255,7 +267,7 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
       }
     }
   }
-  std::vector<std::pair<int, int>>().swap(body_pairs);
+  std::vector<std::pair<int, int>>().swap(candidates.pairs);
   std::vector<std::uint64_t> keys = join(piece_keys);
   std::vector<int> bucket;
   sort_keys(keys, model.n_spheres(), bucket);
@@ -308,7 +320,6 @@ void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWor
   if (!work.rebuild_orientation.empty()) work.rebuild_orientation = state.orientation;
   work.built_skin = sk;
   ++work.rebuilds;
-  work.stage_times.neighbor_lists += seconds_since(t1);
 }
 
 }  // namespace stages

@@ -108,10 +108,17 @@ Vec3 angular_velocity_of(const Quat& q, const Vec3& l, const Vec3& inertia);
 // moved half the skin (moved_sq: the largest squared displacement since the last rebuild), or
 // the skin changed.
 bool rebuild_due(const WorldWorkspace& work, double skin, double moved_sq);
-// Broadphase on skin-enlarged body boxes, then sphere pairs and sphere-wall pairs within the
-// skin, the contact history carried over by key, and the kernels' block tables.
-void rebuild_neighbor_lists(const WorldModel& model, WorldState& state, WorldWorkspace& work, BroadPhase& broadphase,
-                            const StepOptions& opt);
+// A rebuild in two stages. find_body_pairs: the old lists cut to their touching slots (their
+// forces returned: scratch at a rebuild), then skin-enlarged body boxes to the broadphase.
+// build_pair_lists: the sphere pairs and sphere-wall pairs of those bodies within the skin
+// (midphase for clumps), the contact history carried over by key, the kernels' block tables.
+struct BodyPairs {
+  std::vector<std::pair<int, int>> pairs;
+  std::size_t old_sphere_pairs = 0, old_wall_pairs = 0;  // the old lists' sizes (for reserving)
+};
+BodyPairs find_body_pairs(const WorldModel& model, WorldState& state, BroadPhase& broadphase, const StepOptions& opt);
+void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt,
+                      BodyPairs& candidates);
 
 // --- contact_partition.cpp ---------------------------------------------------------------------
 void build_contact_partition(const WorldModel& model, const WorldState& state, WorldWorkspace& work, int ranges);

@@ -133,11 +133,15 @@ void World::run(double duration) {
 
 const std::vector<Vec3>& World::body_angular_velocity() const { return state_.angular_velocity(model_); }
 
-// The neighbour lists rebuilt (stages::rebuild_neighbor_lists()); a failure leaves them
+// The neighbour lists rebuilt (stages::find_body_pairs(), build_pair_lists()); a failure leaves them
 // consistent (zero forces) and stale, so that they are rebuilt before they are next used.
 void World::rebuild_neighbors() {
   try {
-    stages::rebuild_neighbor_lists(model_, state_, work_, *broadphase_, step_options(*this));
+    const stages::StepOptions opt = step_options(*this);
+    StageTimes& times = work_.stage_times;
+    stages::BodyPairs candidates =
+        stages::timed(times.broadphase, [&] { return stages::find_body_pairs(model_, state_, *broadphase_, opt); });
+    stages::timed(times.neighbor_lists, [&] { stages::build_pair_lists(model_, state_, work_, opt, candidates); });
     neighbors_valid_ = true;
   } catch (...) {
     for (PairList* l : {&state_.sphere_pairs, &state_.wall_pairs}) {
