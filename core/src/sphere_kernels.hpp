@@ -1,6 +1,6 @@
 // Vector kernels for the hot loops of World::step() on plain spheres (one sphere at the
 // COM, isotropic): the per-body pass and the contact law of sphere-sphere and sphere-wall
-// pairs, eight bodies or pairs at a time. Private to the core: world.cpp calls them, nothing
+// pairs, eight bodies or pairs at a time. Private to the core: the World's stages call them, nothing
 // else.
 //
 // Each kernel does exactly the arithmetic of the scalar path, operation for operation and
@@ -92,8 +92,8 @@ const char* sphere_kernels_isa();
 // rebuild. Only when sphere_kernels_isa() is not empty.
 double kick_drift_spheres8(const SphereBlock& block, const double gravity[3], double h, bool second_kick, bool clear);
 
-// World::evaluate_contacts()'s sphere-wall slot update (wall_contact(), contact_law(), the
-// slot's force, history and touching flag, and the contact point) for the block's pairs, bit for bit. Returns
+// The contact pass's sphere-wall slot update (wall_contact(), the law, the slot's force,
+// history and touching flag, and the contact point) for the block's pairs, bit for bit. Returns
 // a mask with bit k set when pair k touches; the caller adds those forces (and `torque`) to
 // the bodies. Slots that do not touch get touching = 0 and xi = 0 (their force and point are
 // not meaningful).

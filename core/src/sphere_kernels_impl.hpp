@@ -5,9 +5,11 @@
 // inline function shared with the rest of the program is compiled here with wider
 // instructions than the rest of the program may use.
 //
-// Every operation is the scalar path's (world.cpp's kick_drift(), second_half_kick(),
-// leapfrog_isotropic(), sphere_contact() and slot update, contact_law.hpp's contact_law()),
-// in the same order and without fused multiply-adds; each branch there is a select here.
+// Every operation is the scalar path's (world/integrate.cpp's kick_drift(), second_half_kick(),
+// leapfrog_isotropic(); world/contact_pass.cpp's sphere_contact() and slot update), in the same
+// order and without fused multiply-adds; each branch there is a select here. The contact law
+// and the assembly of its input are not copies: they are the scalar path's own source
+// (contact/law.hpp, contact/assembly.hpp), instantiated for S.
 // Vec3 arrays are read as they are stored (x y z x y z ...): W bodies are three registers
 // ("Flat"), on which the componentwise updates run directly; what mixes components runs on
 // transposed copies ("Soa": x, y, z of the W bodies).

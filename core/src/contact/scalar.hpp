@@ -1,5 +1,6 @@
 // The contact law (contact/law.hpp) for one contact at a time: the lane type ScalarLane (one
-// double) and ContactLaw<ScalarLane>, for world.cpp's scalar path and contact_law.cpp.
+// double) and ContactLaw<ScalarLane>, for the contact pass's scalar path
+// (world/contact_pass.cpp) and contact_law.cpp.
 #pragma once
 
 #include <cmath>
