@@ -18,11 +18,7 @@ double linear_damping_ratio_from_restitution(double e) {
   return -l / std::sqrt(l * l + M_PI * M_PI);
 }
 
-namespace {
 using namespace detail::scalar;
-Soa lanes(const Vec3& v) { return Soa{v[0], v[1], v[2]}; }
-Vec3 vec(const Soa& v) { return Vec3(v.x, v.y, v.z); }
-}  // namespace
 
 ContactOutput evaluate_contact(const ContactInput& in, Vec3& xi) {
   PairLaw law;

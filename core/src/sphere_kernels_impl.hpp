@@ -88,6 +88,17 @@ struct Kernels : Lanes<S> {
     return S::add(S::add(S::mul(w, w), S::mul(y, y)), S::add(S::mul(x, x), S::mul(z, z)));
   }
 
+  // The force on j of a law without rolling, twisting or cohesion (Features::basic), the
+  // tangential history x updated; `touch`: the lanes that count.
+  __attribute__((always_inline)) static Soa basic_force(const PairLaw& law, double dt, const ContactLanes<S>& c,
+                                                        M touch, Soa& x) {
+    HistoryLanes<S> h;
+    h.xi = x;
+    const Soa force = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, touch, h).force;
+    x = h.xi;
+    return force;
+  }
+
   // kick_drift() (after the second half kick when `second_kick`) of the W bodies at `p`.
   static double kick_drift(const SphereBlock& p, const double gravity[3], double h, bool second_kick, bool clear) {
     const V hh = S::set1(0.5 * h), hv = S::set1(h);
@@ -229,11 +240,8 @@ struct Kernels : Lanes<S> {
     };
     Soa force;
     if (!law.extended) {
-      const ContactLanes<S> c = Asm::template contact<false, false>(law, overlap, n, point, r_star, one, bi, bj);
-      HistoryLanes<S> h;
-      h.xi = x;
-      force = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, all, h).force;
-      x = h.xi;
+      force = basic_force(law, dt, Asm::template contact<false, false>(law, overlap, n, point, r_star, one, bi, bj),
+                          all, x);
     } else {
       bi.inv_inertia = S::gather(p.inv_inertia, ba);
       bj.inv_inertia = S::gather(p.inv_inertia, bb);
@@ -291,11 +299,8 @@ struct Kernels : Lanes<S> {
     Soa x = S::transpose(S::load3(p.xi + 3 * lane0));
     Soa force;
     if (!law.extended) {
-      const ContactLanes<S> c = Asm::template contact<true, false>(law, overlap, n, point, rs, one, bs, bs);
-      HistoryLanes<S> h;
-      h.xi = x;
-      force = ContactLaw<S>::template evaluate<Features::basic>(law, dt, c, touch, h).force;
-      x = h.xi;
+      force =
+          basic_force(law, dt, Asm::template contact<true, false>(law, overlap, n, point, rs, one, bs, bs), touch, x);
     } else {
       // As pair_law(); the wall is the i side and does not move.
       bs.inv_inertia = S::gather(p.inv_inertia, body);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "clumpdem/pair_law.hpp"
+#include "clumpdem/types.hpp"
 
 namespace clumpdem::detail::scalar {
 
@@ -45,5 +46,9 @@ using Contact = ContactLanes<ScalarLane>;
 using History = HistoryLanes<ScalarLane>;
 using Result = ResultLanes<ScalarLane>;
 using Body = BodyLanes<ScalarLane>;
+
+// Vec3 <-> the one-lane vector.
+inline Soa lanes(const Vec3& v) { return Soa{v[0], v[1], v[2]}; }
+inline Vec3 vec(const Soa& v) { return Vec3(v.x, v.y, v.z); }
 
 }  // namespace clumpdem::detail::scalar

@@ -44,6 +44,8 @@ bool buried(const WorldModel& model, const WorldState& state, int body, int loca
 // order; every pair slot (history, force, touching flag) is written by one thread only.
 void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt) {
   const double h = opt.h;
+  // The contact's kinematics from its two sides, as the kernels form them (contact/assembly.hpp).
+  using Asm = detail::scalar::ContactAssembly<detail::scalar::Lane>;
   const int threads = opt.threads;
 
   // Whether a JKR contact in tension (overlap <= 0) that touched at the last evaluation holds.
@@ -89,8 +91,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
                     state.sphere_position[s] - model.sphere_radius[s] * wall.normal));
   };
   auto sphere_r_star = [&](std::uint64_t key) {
-    const double ri = model.sphere_radius[key_first(key)], rj = model.sphere_radius[key_second(key)];
-    return ri * rj / (ri + rj);
+    return Asm::pair_r_star(model.sphere_radius[key_first(key)], model.sphere_radius[key_second(key)]);
   };
   auto group_of_pair = [&](std::uint64_t key) {
     return pair_key(model.sphere_body[key_first(key)], model.sphere_body[key_second(key)]);
@@ -141,8 +142,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   // the contact velocities and 1/m, its member's radius r, and for extended laws 1/I_min and
   // omega from the stored angular momentum (L(t + h/2) while stepping).
   using detail::scalar::Body;
-  auto lanes = [](const Vec3& v) { return detail::scalar::Soa{v[0], v[1], v[2]}; };
-  auto vec = [](const detail::scalar::Soa& v) { return Vec3(v.x, v.y, v.z); };
+  using detail::scalar::lanes;
+  using detail::scalar::vec;
   auto side = [&](int b, double r, bool extended) {
     Body s{lanes(state.position[b]),
            lanes(state.contact_velocity[b]),
@@ -166,7 +167,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   auto scalar_law = [&](PairList& list, long k, const PairLaw& law, bool wall, const Body& i, const Body& j,
                         double overlap, const Vec3& n, const Vec3& p, double r_star, double share) {
     using namespace detail::scalar;
-    using Asm = ContactAssembly<Lane>;
     const Soa nl = lanes(n), pl = lanes(p);
     const Contact c = law.extended ? (wall ? Asm::contact<true, true>(law, overlap, nl, pl, r_star, share, i, j)
                                            : Asm::contact<false, true>(law, overlap, nl, pl, r_star, share, i, j))
@@ -210,7 +210,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     }
     const int i = key_first(key), j = key_second(key);
     const double ri = model.sphere_radius[i], rj = model.sphere_radius[j];
-    using Asm = detail::scalar::ContactAssembly<detail::scalar::Lane>;
     p = vec(Asm::pair_point(lanes(state.sphere_position[i]), ri, overlap, lanes(n)));
     const double r_star = Asm::pair_r_star(ri, rj);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
@@ -394,7 +393,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const Wall& wall = model.walls[key_second(key)];
         const int body = model.sphere_body[s];
         const double rs = model.sphere_radius[s];
-        using Asm = detail::scalar::ContactAssembly<detail::scalar::Lane>;
         const Vec3 p = vec(Asm::wall_point(lanes(state.sphere_position[s]), rs, overlap, lanes(wall.normal)));
         const double share = damping_share(group_of_wall(key), rs, overlap);
         const PairLaw& law = model.pair_law(model.sphere_material[s], wall.material);
