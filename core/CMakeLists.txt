@@ -19,6 +19,7 @@ set(CLUMPDEM_WORLD_SOURCES
   src/world/contact_pass.cpp
   src/world/output.cpp
   src/world/queries.cpp
+  src/world/guards.cpp
   src/sphere_kernels.cpp
   src/sphere_kernels_avx2.cpp
   src/sphere_kernels_avx512.cpp

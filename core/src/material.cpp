@@ -26,6 +26,8 @@ Material Material::make(double young_modulus, double poisson_ratio, double densi
   const bool rigid = std::isinf(young_modulus);
   if (!(density > 0.0) || std::isnan(density) || (std::isinf(density) && !rigid))
     fail("density must be positive and finite (got ", density, " kg/m^3)");
+  if (name.find('\0') != std::string::npos)
+    fail("material name must not contain a NUL byte (got a name of ", name.size(), " bytes with one)");
   Material m;
   m.young_modulus = young_modulus;
   m.poisson_ratio = poisson_ratio;

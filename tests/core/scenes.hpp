@@ -33,6 +33,7 @@ inline std::vector<TemplatePtr> scene_templates(const Material& m, double r0) {
 inline std::unique_ptr<World> random_scene(int n, double size, double r0, bool allow_overlap, unsigned seed,
                                            const SceneMaterials& mats, const Vec3& gravity, double speed) {
   auto w = std::make_unique<World>(gravity);
+  w->allow_initial_overlap = true;  // members may start overlapping the walls (and each other)
   w->add_box(Vec3::Zero(), Vec3::Constant(size), mats.wall);
   w->set_interaction(mats.grain, mats.grain, Interaction::from_restitution(0.6, 0.5));
   w->set_interaction(mats.grain, mats.wall, Interaction::from_restitution(0.5, 0.4));

@@ -125,6 +125,7 @@ TEST(Midphase, WorldClumpContactsEqualBruteForce) {
   std::vector<TemplatePtr> templates = {Template::sphere(0.01, grain)};
   for (int n : {2, 7, 25, 60}) templates.push_back(make_template(random_members(n, 0.015, rng), grain));
   World w(Vec3(0, 0, -9.81));
+  w.allow_initial_overlap = true;  // bodies start overlapping each other and the walls
   w.filter_buried_contacts = true;
   const double size = 0.15;
   w.add_box(Vec3::Zero(), Vec3::Constant(size), wall);
@@ -186,6 +187,7 @@ TEST(Midphase, BuriedMemberProducesNoForce) {
   ASSERT_EQ(clump->mass(), plain->mass());
   auto scene = [&](const TemplatePtr& t, bool wall, bool other, bool filter = true) {
     auto w = std::make_unique<World>(Vec3::Zero());
+    w->allow_initial_overlap = true;  // the bodies start overlapping by design
     w->filter_buried_contacts = filter;
     if (wall) w->add_plane(Vec3::Zero(), Vec3(0, 0, 1), rigid);
     w->set_interaction(grain, rigid, Interaction::from_restitution(0.5, 0.3));

@@ -33,6 +33,7 @@ def make_world(soft, steel, **kw):
 
 def test_state_arrays_and_contacts(soft, steel):
     w = make_world(soft, steel)
+    w.allow_initial_overlap = True  # the first ball starts 1 cm deep in the floor
     ball = cd.Template.sphere(radius=0.03, material=soft)
     a = w.add_body(ball, position=(0, 0, 0.02), velocity=(1, 0, 0))
     b = w.add_body(ball, position=(0.05, 0, 0.5), orientation=(0, 0, 0, 2), angular_velocity=(0, 0, 3))
@@ -173,6 +174,7 @@ def test_broadphases_give_identical_trajectories(soft, steel):
     runs = []
     for bp in ("bullet", "bullet_sap", "brute_force"):
         w = make_world(soft, steel, broadphase=bp)
+        w.allow_initial_overlap = True  # random positions: some balls start overlapping
         assert w.broadphase.startswith(bp.split("_")[0]) or bp == "brute_force"
         ball = cd.Template.sphere(radius=0.03, material=soft)
         pos = np.random.default_rng(3).uniform([-0.3, -0.3, 0.05], [0.3, 0.3, 0.5], (60, 3))

@@ -41,10 +41,9 @@ class World(_World):
         if not progress:
             self._run(duration)
             return
-        # The same step count as _run, in chunks of about 1 %, with a bar on stderr.
-        if not duration >= 0.0:
-            raise ValueError(f"duration must be >= 0 and finite (got {duration} s)")
-        total = round(duration / self.dt)
+        # The same step count as _run (checked there: no overflow, a clear error for an absurd
+        # duration / dt), in chunks of about 1 %, with a bar on stderr.
+        total = self._steps_for(duration)
         chunk = max(1, total // 100)
         done = 0
         try:

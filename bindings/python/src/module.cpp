@@ -11,7 +11,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -276,6 +278,97 @@ py::list contact_models_table() {
   }
   return out;
 }
+// --- World.step / _run: signals and the guards' warnings (docs/python-api.md "Run-time guards")
+// While the engine runs with the GIL released, SIGINT and SIGTERM set a flag that step()
+// polls once per step (World::set_interrupt_flag): the run stops at a step boundary with the
+// writers flushed. Then SIGINT goes to Python's own handler (KeyboardInterrupt by default);
+// SIGTERM, when its disposition was the default (terminate), becomes a RuntimeError, else it
+// goes to the handler installed. Only in the main thread, which alone receives Python signals.
+std::atomic<int> g_signal{0};
+extern "C" void record_signal(int sig) { g_signal.store(sig); }
+
+class SignalScope {
+ public:
+  SignalScope() {
+    py::object threading = py::module_::import("threading");
+    if (!threading.attr("current_thread")().is(threading.attr("main_thread")())) return;
+    g_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = record_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < 2; ++k) {
+      sigaction(kSignals[k], nullptr, &old_[k]);
+      installed_[k] = old_[k].sa_handler != SIG_IGN && sigaction(kSignals[k], &sa, nullptr) == 0;
+    }
+  }
+  ~SignalScope() { restore(); }
+  void restore() {
+    for (int k = 0; k < 2; ++k)
+      if (installed_[k]) sigaction(kSignals[k], &old_[k], nullptr);
+    installed_[0] = installed_[1] = false;
+  }
+  bool active() const { return installed_[0] || installed_[1]; }
+  // After an Interrupted: the handlers restored, the signal handed on (GIL held).
+  [[noreturn]] void hand_on(const Interrupted& e) {
+    const int sig = e.signal;
+    const bool default_term = sig == SIGTERM && old_[1].sa_handler == SIG_DFL;
+    restore();
+    if (!default_term) {
+      std::raise(sig);  // to Python's C-level handler, which schedules its Python-level one
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+    throw std::runtime_error(std::string(e.what()) + (sig == SIGTERM ? " (SIGTERM)" : ""));
+  }
+
+ private:
+  static constexpr int kSignals[2] = {SIGINT, SIGTERM};
+  struct sigaction old_[2]{};
+  bool installed_[2] = {false, false};
+};
+
+// The guards' new warnings as Python RuntimeWarnings (GIL held).
+void emit_warnings(World& w) {
+  for (const std::string& msg : w.take_new_warnings())
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, msg.c_str(), 2) != 0) throw py::error_already_set();
+}
+
+template <class F>
+void run_guarded(World& w, F&& f) {
+  SignalScope signals;
+  if (signals.active()) w.set_interrupt_flag(&g_signal);
+  try {
+    {
+      py::gil_scoped_release release;
+      f();
+    }
+    w.set_interrupt_flag(nullptr);
+  } catch (const Interrupted& e) {
+    w.set_interrupt_flag(nullptr);
+    emit_warnings(w);
+    signals.hand_on(e);
+  } catch (...) {
+    w.set_interrupt_flag(nullptr);
+    emit_warnings(w);
+    throw;
+  }
+  emit_warnings(w);
+}
+
+int checked_threads(int threads) {
+  if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
+  if (threads > World::max_threads())
+    fail("threads = ", threads, " exceeds the cap of ", World::max_threads(),
+         " (4 x the processors the OpenMP runtime sees, at most its thread limit)");
+  return threads;
+}
+
+LostBodies lost_mode(const std::string& name) {
+  if (name == "error") return LostBodies::error;
+  if (name == "warn") return LostBodies::warn;
+  if (name == "freeze") return LostBodies::freeze;
+  fail("lost must be 'error', 'warn' or 'freeze' (got '", name, "')");
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -483,13 +576,42 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init([](Vec3 gravity, const std::string& broadphase, int threads) {
              auto w = std::make_unique<World>(gravity);
              w->set_broadphase(make_broadphase(broadphase));
-             if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
-             w->threads = threads;
+             w->threads = checked_threads(threads);
              return w;
            }),
            py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "grid",
            py::arg("threads") = 1)
-      .def_readwrite("threads", &World::threads, "threads used by step() (OpenMP); results do not depend on it")
+      .def_property(
+          "threads", [](const World& w) { return w.threads; },
+          [](World& w, int threads) { w.threads = checked_threads(threads); },
+          "threads used by step() (OpenMP); results do not depend on it; at most World.max_threads")
+      .def_property_readonly_static("max_threads", [](py::object) { return World::max_threads(); })
+      .def_readwrite("check_finite", &World::check_finite,
+                     "stop at non-finite forces, torques or states with a RuntimeError (default on)")
+      .def_readwrite("allow_initial_overlap", &World::allow_initial_overlap,
+                     "start even when initial overlaps exceed max_initial_overlap (default off)")
+      .def_readwrite("max_initial_overlap", &World::max_initial_overlap,
+                     "largest initial overlap accepted, relative to the smaller radius (default 0.1)")
+      .def_readwrite("warn_overlap", &World::warn_overlap, "warn when an overlap passes overlap_warning (default on)")
+      .def_readwrite("overlap_warning", &World::overlap_warning,
+                     "overlap relative to the smaller radius that is warned of during the run (default 0.05)")
+      .def_readwrite("guard_interval", &World::guard_interval,
+                     "steps between the overlap, domain and state checks (default 100)")
+      .def_readwrite("check_scales", &World::check_scales,
+                     "warn when gravity, radii or material values look implausible (default on)")
+      .def(
+          "set_domain",
+          [](World& w, Vec3 lower, Vec3 upper, const std::string& lost) {
+            w.set_domain(lower, upper, lost_mode(lost));
+          },
+          py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("lost") = "error",
+          "A domain box: a body whose centre leaves it stops the run ('error'), is warned of ('warn') or is "
+          "frozen in place ('freeze'); checked every guard_interval steps.")
+      .def("clear_domain", &World::clear_domain)
+      .def_property_readonly("lost_bodies", &World::lost_bodies, "bodies found outside the domain box so far")
+      .def_property_readonly("lost_body_ids", [](const World& w) { return to_array_1d(w.lost_body_ids()); })
+      .def_property_readonly("warnings", &World::warnings, "the guards' warnings so far (oldest first)")
+      .def("_steps_for", &World::steps_for, py::arg("duration"), "the step count run(duration) takes")
       .def_property_readonly_static("has_openmp", [](py::object) { return World::has_openmp(); })
       .def_readwrite("vector_kernels", &World::vector_kernels,
                      "whether plain spheres may use the AVX-512/AVX2 kernels (same results bit for bit)")
@@ -543,8 +665,10 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("path"), py::kw_only(), py::arg("every"))
       .def("close", &World::close_writers, "Closes every recording (the files are complete afterwards).")
-      .def("step", &World::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
-      .def("_run", &World::run, py::arg("duration"), py::call_guard<py::gil_scoped_release>())
+      .def(
+          "step", [](World& w, long n) { run_guarded(w, [&] { w.step(n); }); }, py::arg("n") = 1)
+      .def(
+          "_run", [](World& w, double duration) { run_guarded(w, [&] { w.run(duration); }); }, py::arg("duration"))
       .def_property_readonly("time", &World::time, "s")
       .def_property_readonly("step_count", &World::step_count)
       .def_property_readonly("gravity", &World::gravity)

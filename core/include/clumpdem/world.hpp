@@ -3,10 +3,12 @@
 // state and a workspace (world_data.hpp); step() runs the stages of core/src/world/ on them.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +43,29 @@ struct ContactCounts {
   long sphere_wall = 0;    // touching sphere-wall pairs
 };
 
+// Thrown by step() and run() when a non-finite position, velocity, force or torque appears
+// (World::check_finite): what(), and the body, step and time it was found at.
+class NonFiniteError : public std::runtime_error {
+ public:
+  NonFiniteError(const std::string& what, int body, long step, double time)
+      : std::runtime_error(what), body(body), step(step), time(time) {}
+  int body;
+  long step;
+  double time;
+};
+
+// Thrown by step() and run() when the interrupt flag (World::set_interrupt_flag) was set: the
+// run stopped at a step boundary, the writers flushed. `signal` is the flag's value.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(const std::string& what, int signal) : std::runtime_error(what), signal(signal) {}
+  int signal;
+};
+
+// What happens to a body found outside the domain box (World::set_domain; LIGGGHTS's
+// thermo_modify lost error|warn|ignore, with freeze in place of removal).
+enum class LostBodies { error, warn, freeze };
+
 class World {
  public:
   explicit World(const Vec3& gravity = Vec3(0, 0, -9.81));
@@ -69,13 +94,15 @@ class World {
   const BroadPhase& broadphase() const { return *broadphase_; }
 
   // --- time step ---------------------------------------------------------------------------
-  // The time step, s. Until set, a safe default: half the stability bound.
+  // The time step, s. Until set, a safe default: half the stability bound without the damped
+  // limits, or the bound itself where that is smaller.
   double dt() const;
   void set_dt(double dt);
   // The largest time step accepted when check_time_step is on: 0.2 x the smallest Rayleigh
   // time of the member spheres in the scene (method.md section 4), and 0.2 x the half period
   // of each given spring stiffness (hooke k_n, epsd k_r) on the bodies it acts on; +inf
-  // without bodies.
+  // without bodies; and the damped contact oscillator's limit w h < 2 / (sqrt(1 + 4 zeta^2) +
+  // 2 zeta) for each law with damping ratio zeta on a body (docs/method.md "Time step").
   double stability_bound() const;
   std::string stability_bound_reason() const;
   bool check_time_step = true;
@@ -93,6 +120,46 @@ class World {
   // and a wall) share the damping of one contact of their summed stiffness, so that a clump
   // touching with many spheres keeps the requested restitution (docs/method.md).
   bool body_pair_damping = false;
+  // --- run-time guards (docs/python-api.md "Run-time guards"); each on by default -------------
+  // Non-finite forces or torques stop step() before they are applied (NonFiniteError, naming
+  // the body, step, time and likely cause; the writers flushed); the world is left at the last
+  // finite configuration (see docs/method.md "Run-time guards").
+  bool check_finite = true;
+  // Initial overlaps (sphere-sphere between bodies, sphere-wall) are reported at the first step
+  // (warnings()) and refused above max_initial_overlap x the smaller radius unless
+  // allow_initial_overlap.
+  bool allow_initial_overlap = false;
+  double max_initial_overlap = 0.1;
+  // During the run, every guard_interval steps: a warning when a contact's overlap exceeds
+  // overlap_warning x the smaller radius (once per contact pair), and the domain check.
+  bool warn_overlap = true;
+  double overlap_warning = 0.05;
+  long guard_interval = 100;
+  // A warning when the scene's scales look implausible together (gravity, radii, materials).
+  bool check_scales = true;
+  // An optional domain box: a body whose centre of mass leaves it is handled as `mode` says
+  // (checked every guard_interval steps). clear_domain() removes it.
+  void set_domain(const Vec3& lower, const Vec3& upper, LostBodies mode);
+  void clear_domain();
+  bool has_domain() const { return domain_set_; }
+  // Bodies found outside the domain box so far (each counted once), and which; frozen bodies
+  // (LostBodies::freeze) keep their place, have zero velocity and are no longer integrated.
+  long lost_bodies() const { return static_cast<long>(lost_.size()); }
+  const std::vector<int>& lost_body_ids() const { return lost_; }
+  // The warnings of the guards so far (oldest first); take_new_warnings() returns those not
+  // yet taken (the Python binding turns them into RuntimeWarnings when step() returns).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  std::vector<std::string> take_new_warnings();
+  // step() polls *flag once per step; a non-zero value stops it at a step boundary, flushes the
+  // writers and throws Interrupted (the flag is left as it is). nullptr: no polling.
+  void set_interrupt_flag(const std::atomic<int>* flag) { interrupt_ = flag; }
+  // The step count of run(duration): round(duration / dt), refused (std::invalid_argument)
+  // when duration is negative or not finite, or the count exceeds max_run_steps.
+  long steps_for(double duration) const;
+  static constexpr double max_run_steps = 9007199254740992.0;  // 2^53
+  // The most threads step() accepts: 4 x the processors OpenMP sees, or 1 without OpenMP.
+  static int max_threads();
+
   // Threads used by step() (OpenMP). Trajectories are bit for bit the same for any count:
   // every per-pair and per-body result is computed by the same code whatever the partition,
   // and each body sums its contacts in a fixed order (docs/performance.md "Threads").
@@ -177,7 +244,8 @@ class World {
 
  private:
   int material_index(const Material& m);
-  std::pair<double, std::string> stability_bound_and_reason(bool explain) const;
+  // The bound and its reason; *undamped: the bound left by the damped limits (dt()'s default).
+  std::pair<double, std::string> stability_bound_and_reason(bool explain, double* undamped = nullptr) const;
   // Compiles the interaction table and checks that every material pair that can meet has one.
   void check_scene();
   // Scene checks and the forces at the current state; `stepping`: steps follow (the derived
@@ -187,6 +255,17 @@ class World {
   enum class Edit { interaction, wall, body, broadphase, load };
   void invalidate(Edit edit);
   void rebuild_neighbors();
+  // Guards (world/guards.cpp).
+  // ahead: the forces are those of the step's end (in step()), else of the current state.
+  void check_forces_finite(bool ahead) const;
+  void check_state_finite() const;
+  [[noreturn]] void fail_non_finite(int body, const char* what, bool ahead) const;
+  void check_initial_overlaps();
+  void check_scene_scales();
+  // Returns a halt message (a body lost with LostBodies::error), or "".
+  std::string periodic_checks();
+  void warn(const std::string& message);
+  void flush_writers();
   bool frame_due(double t) const;
   void write_due_frames();
 
@@ -194,6 +273,18 @@ class World {
   bool forces_valid_ = false;     // the state's forces are those of its positions and velocities
   bool scene_checked_ = false;    // the interaction table is compiled and complete
   bool neighbors_valid_ = false;  // the neighbour lists may be used (else rebuilt first)
+  // The scene (bodies, walls) the first-step guards (initial overlaps, scales) last checked.
+  int checked_bodies_ = 0, checked_walls_ = 0;
+  long guard_counter_ = 0;  // steps since the last periodic guard check
+
+  Vec3 domain_lower_ = Vec3::Zero(), domain_upper_ = Vec3::Zero();
+  bool domain_set_ = false;
+  LostBodies lost_mode_ = LostBodies::error;
+  std::vector<int> lost_;
+  std::vector<std::string> warnings_;
+  std::size_t warnings_taken_ = 0;
+  std::vector<std::uint64_t> overlap_warned_;  // sorted pair keys already warned of
+  const std::atomic<int>* interrupt_ = nullptr;
 
   WorldModel model_;
   WorldState state_;

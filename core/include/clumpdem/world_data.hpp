@@ -68,6 +68,10 @@ struct WorldModel {
   // Per block of detail::kKernelBlock (8) consecutive bodies: whether all are plain spheres
   // with isotropic inertia, for the body kernel.
   std::vector<std::uint8_t> plain_block;
+  // Per body: frozen (lost from the domain box, World::set_domain): at rest, not integrated.
+  // Empty while no body is.
+  std::vector<std::uint8_t> body_frozen;
+  bool frozen(int body) const { return !body_frozen.empty() && body_frozen[body]; }
 
   // Per member sphere in the world: radius, owning body, material.
   std::vector<double> sphere_radius;

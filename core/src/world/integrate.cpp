@@ -163,6 +163,11 @@ CLUMPDEM_BODY_STAGE double kick_drift_block(const WorldModel& model, WorldState&
   }
   double moved = 0.0;
   for (int b = b0; b < std::min(b0 + kb, model.n_bodies()); ++b) {
+    if (model.frozen(b)) {  // lost from the domain box: at rest where it is
+      state.force[b].setZero();
+      state.torque[b].setZero();
+      continue;
+    }
     if (second_kick) second_half_kick(model, state, b, h);
     moved = std::max(moved, kick_drift(model, state, work, b, h));
     if (!state.external_loads) {
@@ -199,7 +204,8 @@ void second_half_kicks(const WorldModel& model, WorldState& state, const StepOpt
   const int threads = opt.threads;
   const int nb = model.n_bodies();
   CLUMPDEM_PARALLEL_FOR(nb)
-  for (int b = 0; b < nb; ++b) second_half_kick(model, state, b, opt.h);
+  for (int b = 0; b < nb; ++b)
+    if (!model.frozen(b)) second_half_kick(model, state, b, opt.h);
 }
 
 void place_spheres(const WorldModel& model, WorldState& state) {

@@ -91,9 +91,15 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   if (!position.allFinite()) fail("body position must be finite (got ", fmt(position), ")");
   if (!velocity.allFinite()) fail("body velocity must be finite (got ", fmt(velocity), ")");
   if (!angular_velocity.allFinite()) fail("body angular velocity must be finite (got ", fmt(angular_velocity), ")");
-  if (!orientation.allFinite() || !(orientation.norm() > 0.0))
-    fail("body orientation must be a finite, non-zero quaternion");
-  const Quat q = orientation / orientation.norm();
+  // Normalised; where |q|^2 would overflow or underflow, after scaling by the largest
+  // component first (the plain division otherwise, as it always was).
+  const double q_max = orientation.cwiseAbs().maxCoeff();
+  if (!orientation.allFinite() || !(q_max > 0.0))
+    fail("body orientation must be a finite, non-zero quaternion (got (", orientation[0], ", ", orientation[1], ", ",
+         orientation[2], ", ", orientation[3], "))");
+  const bool moderate = q_max > 1e-150 && q_max < 1e150;
+  const Quat scaled = moderate ? orientation : Quat(orientation / q_max);
+  const Quat q = scaled / scaled.norm();
   const Mat3 r = quat_to_matrix(q);
   const int body = n_bodies();
 
@@ -150,6 +156,7 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
     state_.external_torque.push_back(Vec3::Zero());
   }
   model_.body_first_sphere.push_back(n_spheres());
+  if (!model_.body_frozen.empty()) model_.body_frozen.push_back(0);
   work_.rebuild_position.push_back(position);
   state_.contact_velocity.push_back(velocity);
   state_.contact_angular_velocity.push_back(angular_velocity);
@@ -237,7 +244,8 @@ void World::check_scene() {
   model_.plain_block.assign((n_bodies() + kb - 1) / kb, 0);
   for (int k = 0; kb * (k + 1) <= n_bodies(); ++k) {
     bool all = true;
-    for (int b = kb * k; b < kb * (k + 1) && all; ++b) all = model_.body_plain_sphere[b] && model_.body_isotropic[b];
+    for (int b = kb * k; b < kb * (k + 1) && all; ++b)
+      all = model_.body_plain_sphere[b] && model_.body_isotropic[b] && !model_.frozen(b);
     model_.plain_block[k] = all;
   }
   std::vector<int> body_materials;

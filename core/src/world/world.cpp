@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "../sphere_kernels.hpp"
@@ -14,6 +15,7 @@
 namespace clumpdem {
 
 namespace {
+constexpr double kHuge = std::numeric_limits<double>::max();
 // What the stages read of the World's settings, fixed for a step.
 stages::StepOptions step_options(const World& w) {
   stages::StepOptions opt;
@@ -65,9 +67,16 @@ void World::prepare(bool stepping) {
     fail("body_pair_damping does not combine with cohesion model 'jkr' (its damping share needs d > 0)");
   if (threads > 1 && !has_openmp())
     fail("threads = ", threads, " needs OpenMP, and this build of clumpdem has none; use threads = 1");
+  if (threads > max_threads())
+    fail("threads = ", threads, " exceeds the cap of ", max_threads(),
+         " (4 x the processors the OpenMP runtime sees, at most its thread limit), beyond which it may not start them");
   // The time step: refused beyond the stability bound unless the check is off.
   const double h = dt();
   const double bound = stability_bound();
+  if ((check_time_step || dt_ == 0.0) && !(bound > 0.0 && std::isfinite(bound)))
+    fail("the stability bound is ", bound, " s (", stability_bound_reason(),
+         "): the material values give no usable time step; check the Young's modulus and density (or set dt and "
+         "check_time_step = false)");
   if (check_time_step && h > bound) {
     std::ostringstream os;
     os.precision(4);
@@ -83,7 +92,15 @@ void World::prepare(bool stepping) {
     stages::place_spheres(model_, state_);
     const double moved = stages::largest_displacement(model_, state_, work_);
     if (!neighbors_valid_ || stages::rebuild_due(work_, effective_skin(), moved)) rebuild_neighbors();
+    // First-step guards, again whenever the scene has grown since.
+    if (checked_bodies_ != n_bodies() || checked_walls_ != static_cast<int>(model_.walls.size())) {
+      if (check_scales) check_scene_scales();
+      check_initial_overlaps();
+      checked_bodies_ = n_bodies();
+      checked_walls_ = static_cast<int>(model_.walls.size());
+    }
     stages::evaluate_contacts(model_, state_, work_, step_options(*this));
+    if (check_finite) check_forces_finite(false);
     forces_valid_ = true;
   }
   model_.dt = dt();
@@ -105,11 +122,21 @@ void World::step(long n) {
   using stages::timed;
   // The largest squared displacement of a member since the last rebuild.
   double moved = timed(times.bodies, [&] { return stages::body_pass(model_, state_, work_, opt, false); });
+  if (check_finite && !(moved < kHuge)) check_state_finite();
   for (long s = 0; s < n; ++s) {
     // Neighbour lists when some member may have moved half the skin, then the forces at t + h.
     if (!neighbors_valid_ || stages::rebuild_due(work_, opt.skin, moved)) rebuild_neighbors();
     timed(times.contacts, [&] { stages::evaluate_contacts(model_, state_, work_, opt); });
-    const bool more = s + 1 < n;
+    // Guards: the forces before they are applied; every guard_interval steps, the rest. A
+    // guard's halt or an interrupt ends the run at this step's end.
+    if (check_finite) check_forces_finite(true);
+    std::string halt;
+    if (++guard_counter_ >= guard_interval) {
+      guard_counter_ = 0;
+      halt = periodic_checks();
+    }
+    const bool stop = !halt.empty() || (interrupt_ != nullptr && interrupt_->load(std::memory_order_relaxed) != 0);
+    const bool more = s + 1 < n && !stop;
     const bool fused = more && !frame_due(state_.time + opt.h);
     timed(times.bodies, [&] {
       if (fused)
@@ -119,17 +146,29 @@ void World::step(long n) {
       stages::finish_step(state_, opt.h);
     });
     ++times.steps;
-    if (fused) continue;
+    if (fused) {
+      if (check_finite && !(moved < kHuge)) check_state_finite();
+      continue;
+    }
     if (!writers_.empty()) timed(times.output, [&] { write_due_frames(); });
-    if (more) moved = timed(times.bodies, [&] { return stages::body_pass(model_, state_, work_, opt, false); });
+    if (stop) {
+      flush_writers();
+      std::ostringstream os;
+      os.precision(6);
+      os << " at step " << state_.steps << " (t = " << state_.time
+         << " s); the world is at that step, the writers flushed";
+      if (!halt.empty()) throw std::runtime_error(halt + os.str());
+      const int signal = interrupt_->load();
+      throw Interrupted("run interrupted (signal " + std::to_string(signal) + ")" + os.str(), signal);
+    }
+    if (more) {
+      moved = timed(times.bodies, [&] { return stages::body_pass(model_, state_, work_, opt, false); });
+      if (check_finite && !(moved < kHuge)) check_state_finite();
+    }
   }
 }
 
-void World::run(double duration) {
-  if (!(duration >= 0.0) || !std::isfinite(duration)) fail("duration must be >= 0 and finite (got ", duration, " s)");
-  if (n_bodies() == 0) fail("the world has no bodies");
-  step(std::llround(duration / dt()));
-}
+void World::run(double duration) { step(steps_for(duration)); }
 
 const std::vector<Vec3>& World::body_angular_velocity() const { return state_.angular_velocity(model_); }
 
@@ -144,6 +183,8 @@ void World::rebuild_neighbors() {
     stages::timed(times.neighbor_lists, [&] { stages::build_pair_lists(model_, state_, work_, opt, candidates); });
     neighbors_valid_ = true;
   } catch (...) {
+    // A broadphase refusing non-finite boxes is not what the user should see first.
+    if (check_finite) check_state_finite();
     for (PairList* l : {&state_.sphere_pairs, &state_.wall_pairs}) {
       l->force.assign(l->size(), Vec3::Zero());
       const std::size_t n = l->rolling.empty() ? 0 : l->size();
