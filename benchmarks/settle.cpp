@@ -6,7 +6,7 @@
 //
 //   build/benchmarks/clumpdem_settle spheres --nz 10 --steps 10000 [--nx 40] [--threads 1]
 //   build/benchmarks/clumpdem_settle clumps --nz 5 --steps 10000 [--nx 20] [--threads 1]
-//   ... [--rolling-model none|cdt|epsd] [--rolling-friction 0.1]
+//   ... [--rolling-model none|cdt|epsd] [--rolling-friction 0.1] [--guards 0|1]
 //
 // --rolling-model cdt|epsd gives the material pair (spheres and walls alike) rolling
 // resistance with mu_r = --rolling-friction (default 0.1), as settle_spheres.py's option of the
@@ -38,7 +38,7 @@ long peak_rss_bytes() {
 int usage_error() {
   std::fprintf(stderr,
                "usage: clumpdem_settle spheres|clumps --nz N --steps N [--nx N] [--threads N] [--skin m] [--vector 0|1]"
-               " [--rolling-model none|cdt|epsd] [--rolling-friction mu_r]\n");
+               " [--guards 0|1] [--rolling-model none|cdt|epsd] [--rolling-friction mu_r]\n");
   return 2;
 }
 
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   const std::string kind = argv[1];
   if (kind != "spheres" && kind != "clumps") return usage_error();
   const bool clumps = kind == "clumps";
-  int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1, vector = 1;
+  int nx = clumps ? 20 : 40, nz = clumps ? 5 : 10, threads = 1, vector = 1, guards = 1;
   long steps = 10000;
   double skin = 2e-4;  // as the peers' neighbor 0.0002
   std::string rolling_model = "none";
@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
       threads = static_cast<int>(value);
     else if (key == "--vector")
       vector = static_cast<int>(value);
+    else if (key == "--guards")
+      guards = static_cast<int>(value);
     else if (key == "--skin")
       skin = std::strtod(argv[i + 1], nullptr);
     else if (key == "--rolling-model")
@@ -122,6 +124,10 @@ int main(int argc, char** argv) {
     world.skin = skin;
     world.threads = threads;
     world.vector_kernels = vector != 0;
+    if (guards == 0) {  // the run-time guards off (their cost: docs/performance.md)
+      world.check_finite = world.warn_overlap = world.check_scales = false;
+      world.allow_initial_overlap = true;
+    }
 
     world.step(1);  // first neighbour build and forces, outside the timed loop
     world.reset_stage_times();

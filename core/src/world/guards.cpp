@@ -10,6 +10,9 @@
 #ifdef CLUMPDEM_OPENMP
 #include <omp.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "../sphere_kernels.hpp"
 #include "clumpdem/error.hpp"
@@ -23,18 +26,39 @@ using stages::key_second;
 
 namespace {
 
-// Whether every double in [p, p + n) is finite: the exponent field is all ones only for inf and
-// NaN, and adding one to that field carries into the sign bit only then. Integer operations,
-// no branches: the loop vectorises.
-bool all_finite_bits(const double* p, std::size_t n) {
-  constexpr std::uint64_t exponent = 0x7ff0000000000000ull, one = 0x0010000000000000ull;
-  std::uint64_t carry = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, p + i, sizeof bits);
-    carry |= (bits & exponent) + one;
-  }
-  return (carry >> 63) == 0;
+// Whether every double in [p, p + n) is finite: a sum of 0 * x stays zero for finite x and
+// turns NaN for an infinite or NaN one. With AVX2 (and FMA: the result is the same, exact either
+// way) eight accumulators of 4 take 32 doubles per pass of the loop, one fused multiply-add per 4
+// doubles; the step's own cost is about 120 instructions per sphere (settle_spheres), and this
+// check of the forces adds about 1 (docs/performance.md).
+bool all_finite_portable(const double* p, std::size_t n) {
+  double acc = 0.0;
+  for (std::size_t i = 0; i < n; ++i) acc += 0.0 * p[i];
+  return acc == 0.0;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2,fma"))) bool all_finite_avx2(const double* p, std::size_t n) {
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d a[8];
+  for (__m256d& x : a) x = zero;
+  std::size_t i = 0;
+  for (; i + 32 <= n; i += 32)
+    for (int k = 0; k < 8; ++k) a[k] = _mm256_fmadd_pd(zero, _mm256_loadu_pd(p + i + 4 * k), a[k]);
+  __m256d s = zero;
+  for (const __m256d& x : a) s = _mm256_add_pd(s, x);
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, s);
+  return lanes[0] + lanes[1] + lanes[2] + lanes[3] == 0.0 && all_finite_portable(p + i, n - i);
+}
+#endif
+
+bool all_finite_values(const double* p, std::size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2) return all_finite_avx2(p, n);
+#endif
+  return all_finite_portable(p, n);
 }
 
 bool finite_state(const WorldState& s, int b) {
@@ -98,11 +122,12 @@ void World::flush_writers() {
     if (w.begun) w.writer->flush(model_, state_);
 }
 
-// One pass over the forces and torques (6 doubles per body) before the body pass applies them.
+// One pass over the forces (3 doubles per body) before the body pass applies them. The torques
+// are checked with the state every guard_interval steps (World::periodic_checks()): a torque
+// is non-finite without its force only through a rolling or twisting couple or an overflow.
 void World::check_forces_finite(bool ahead) const {
   const std::size_t n = 3 * state_.force.size();
-  if (n == 0) return;
-  if (all_finite_bits(state_.force[0].data(), n) && all_finite_bits(state_.torque[0].data(), n)) return;
+  if (n == 0 || all_finite_values(state_.force[0].data(), n)) return;
   for (int b = 0; b < n_bodies(); ++b) {
     if (!state_.force[b].allFinite()) fail_non_finite(b, "force", ahead);
     if (!state_.torque[b].allFinite()) fail_non_finite(b, "torque", ahead);
@@ -110,6 +135,12 @@ void World::check_forces_finite(bool ahead) const {
 }
 
 void World::check_state_finite() const {
+  const std::size_t n = state_.position.size();
+  if (n == 0) return;
+  if (all_finite_values(state_.position[0].data(), 3 * n) && all_finite_values(state_.velocity[0].data(), 3 * n) &&
+      all_finite_values(state_.angular_momentum[0].data(), 3 * n) &&
+      all_finite_values(state_.orientation[0].data(), 4 * n))
+    return;
   for (int b = 0; b < n_bodies(); ++b)
     if (!finite_state(state_, b)) fail_non_finite(b, "state", false);
 }
@@ -238,7 +269,12 @@ void World::check_scene_scales() {
 // Every guard_interval steps, after the contact pass: overlaps passing overlap_warning (once per
 // pair), the domain box, and the state of every body (what the force check cannot see).
 std::string World::periodic_checks() {
-  if (check_finite) check_state_finite();
+  if (check_finite) {
+    if (!state_.torque.empty() && !all_finite_values(state_.torque[0].data(), 3 * state_.torque.size()))
+      for (int b = 0; b < n_bodies(); ++b)
+        if (!state_.torque[b].allFinite()) fail_non_finite(b, "torque", true);
+    check_state_finite();
+  }
   std::string halt;
   if (warn_overlap) {
     const double t = state_.time + dt();
