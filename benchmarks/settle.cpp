@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     world.skin = skin;
     world.threads = threads;
     world.vector_kernels = vector != 0;
-    if (guards == 0) {  // the run-time guards off (their cost: docs/performance.md)
+    if (guards == 0) {  // the run-time guards off (their cost: docs/method.md "Run-time guards")
       world.check_finite = world.warn_overlap = world.check_scales = false;
       world.allow_initial_overlap = true;
     }

@@ -107,6 +107,11 @@ TEST(Guards, NonFiniteForcesStopTheRunWithEachBroadphase) {
       auto off = trapped_ball(1000.0, true, false);
       EXPECT_NO_THROW(off->step(5000));
       EXPECT_FALSE(state_finite(*off));
+    } else {
+      // The grid without the guard: a NaN displacement makes a rebuild due (it used to suppress
+      // them), and the grid refuses the boxes.
+      auto off = trapped_ball(1000.0, false, false);
+      EXPECT_TRUE(throws_with([&] { off->step(5000); }, {"not finite"}));
     }
   }
 }

@@ -356,7 +356,7 @@ void run_guarded(World& w, F&& f) {
 
 int checked_threads(int threads) {
   if (threads < 1) fail("threads must be >= 1 (got ", threads, ")");
-  if (threads > World::max_threads())
+  if (World::has_openmp() && threads > World::max_threads())
     fail("threads = ", threads, " exceeds the cap of ", World::max_threads(),
          " (4 x the processors the OpenMP runtime sees, at most its thread limit)");
   return threads;

@@ -30,7 +30,7 @@ namespace {
 // turns NaN for an infinite or NaN one. With AVX2 (and FMA: the result is the same, exact either
 // way) eight accumulators of 4 take 32 doubles per pass of the loop, one fused multiply-add per 4
 // doubles; the step's own cost is about 120 instructions per sphere (settle_spheres), and this
-// check of the forces adds about 1 (docs/performance.md).
+// check of the forces adds about 1 (docs/method.md "Run-time guards").
 bool all_finite_portable(const double* p, std::size_t n) {
   double acc = 0.0;
   for (std::size_t i = 0; i < n; ++i) acc += 0.0 * p[i];

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #ifdef CLUMPDEM_OPENMP
 #include <omp.h>
@@ -48,6 +49,9 @@ inline Quat leapfrog_isotropic(const Quat& q, const Vec3& w_now, const Vec3& w_h
   const Quat c(1.0 - s * b.dot(a), cv[0], cv[1], cv[2]);
   return quat_mul(c, q) * inverse_sqrt_near_one(c.squaredNorm() * q.squaredNorm());
 }
+
+// The larger of a and b, NaN once either is (std::max drops a NaN b).
+inline double nan_max(double a, double b) { return a != a || !(b <= a) ? (a != a ? a : b) : a; }
 
 // The per-body stages are inlined into the body pass (one pass per body, values kept in
 // registers between them).
@@ -169,13 +173,15 @@ CLUMPDEM_BODY_STAGE double kick_drift_block(const WorldModel& model, WorldState&
       continue;
     }
     if (second_kick) second_half_kick(model, state, b, h);
-    moved = std::max(moved, kick_drift(model, state, work, b, h));
+    moved = nan_max(moved, kick_drift(model, state, work, b, h));
     if (!state.external_loads) {
       state.force[b].setZero();
       state.torque[b].setZero();
     }
   }
-  return moved;
+  // A NaN displacement as +inf, which the maxima over blocks keep: a rebuild is then due
+  // (rebuild_due()) and the step's check sees it, instead of the NaN hiding.
+  return moved != moved ? std::numeric_limits<double>::infinity() : moved;
 }
 
 }  // namespace

@@ -154,7 +154,8 @@ void build_pair_blocks(const WorldModel& model, const WorldState& state, WorldWo
 }  // namespace
 
 bool rebuild_due(const WorldWorkspace& work, double skin, double moved_sq) {
-  return skin != work.built_skin || moved_sq > 0.25 * work.built_skin * work.built_skin;
+  // A NaN displacement makes a rebuild due (it never suppresses one).
+  return skin != work.built_skin || !(moved_sq <= 0.25 * work.built_skin * work.built_skin);
 }
 
 namespace {
