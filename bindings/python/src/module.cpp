@@ -25,6 +25,7 @@
 #include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
 #include "handoff.hpp"
+#include "vector_caster.hpp"
 
 namespace py = pybind11;
 using namespace clumpdem;
