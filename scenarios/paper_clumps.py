@@ -134,7 +134,7 @@ def build_world(template_a: cd.Template, template_b: cd.Template, *,
 def run_case(world: cd.World, out: str, duration: float, every: float = 1e-3) -> float:
     """Record to out + ".h5" every `every` s, run `duration` s; returns the wall time, s."""
     os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
-    world.record(out + ".h5", every=every)
+    world.record(out + ".h5", every=every, overwrite=True)
     start = time.perf_counter()
     world.run(duration=duration)
     wall = time.perf_counter() - start

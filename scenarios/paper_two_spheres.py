@@ -76,7 +76,7 @@ def main() -> None:
 
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     world = build_world(friction=args.friction, dt=args.dt)
-    world.record(args.out + ".h5", every=args.every)
+    world.record(args.out + ".h5", every=args.every, overwrite=True)
     start = time.perf_counter()
     world.run(duration=args.duration)
     wall = time.perf_counter() - start

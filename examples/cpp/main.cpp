@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   world.add_box(Vec3(-2, -2, 0), Vec3(2, 2, 4), steel);
   const auto ball = Template::sphere(0.03, soft);
   world.add_body(ball, Vec3(-1, 0, 0.5), quat_identity(), Vec3(2, 0, 0));
-  world.add_writer(std::make_shared<Hdf5Writer>(argc > 1 ? argv[1] : "ball.h5"), 1e-2);
+  world.add_writer(std::make_shared<Hdf5Writer>(argc > 1 ? argv[1] : "ball.h5", /*overwrite=*/true), 1e-2);
   world.set_dt(1e-5);
   world.run(0.5);
   std::cout << "t = " << world.time() << " s, x = " << world.body_position()[0].transpose() << " m\n";

@@ -10,6 +10,6 @@ ball = cd.Template.sphere(radius=0.03, material=soft)
 a = world.add_body(ball, position=(-1, 0, 0.5), velocity=(2, 0, 0))
 b = world.add_body(ball, position=(1, 0, 0.5), velocity=(-2, 0, 0))
 world.dt = 1e-5
-world.record("quickstart.h5", every=1e-3)
+world.record("quickstart.h5", every=1e-3, overwrite=True)
 world.run(duration=1.0)
 print(world.time, world.body_position[a], world.kinetic_energy())

@@ -164,7 +164,7 @@ def test_save_load_and_exports(rock, tmp_path):
     assert ru.keys() == rt.keys() and all(np.array_equal(ru[k], rt[k]) for k in rt)
     assert u.material.name == "rock" and u.material.density == rock.density
     with h5py.File(p, "r") as f:
-        assert f.attrs["format"] == "clumpdem-template" and f["sphere_centers"].shape == (t.n_spheres, 3)
+        assert f.attrs["format"] == b"clumpdem-template" and f["sphere_centers"].shape == (t.n_spheres, 3)
     # Corrupt and foreign files: clear errors.
     (tmp_path / "junk.h5").write_bytes(b"not hdf5 at all")
     with pytest.raises(ValueError, match="junk.h5"):

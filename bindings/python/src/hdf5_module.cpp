@@ -17,11 +17,12 @@ PYBIND11_MODULE(_hdf5, m) {
   m.doc() = "clumpdem: HDF5 writer and template files (private; loaded by clumpdem._core on first use)";
   m.def(
       "make_writer",
-      [](const std::string& path) {
-        // Creates (or truncates) the file now: a bad path fails here, before the run.
-        return handoff::give(std::shared_ptr<Writer>(std::make_shared<Hdf5Writer>(path)), handoff::writer);
+      [](const std::string& path, bool overwrite) {
+        // Creates the file now: a bad or existing path (without overwrite) fails here, before the run.
+        return handoff::give(std::shared_ptr<Writer>(std::make_shared<Hdf5Writer>(path, overwrite)), handoff::writer);
       },
-      py::arg("path"), "A capsule owning a new Hdf5Writer (std::shared_ptr<Writer>) writing to path.");
+      py::arg("path"), py::arg("overwrite") = false,
+      "A capsule owning a new Hdf5Writer (std::shared_ptr<Writer>) writing to path.");
   m.def(
       "load_template", [](const std::string& path) { return handoff::give(load_template(path), handoff::template_); },
       py::arg("path"), "A capsule owning the template (std::shared_ptr<const Template>) read from path.");

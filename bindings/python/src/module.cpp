@@ -536,12 +536,14 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("broadphase", [](const World& w) { return w.broadphase().name(); })
       .def(
           "record",
-          [](World& w, const std::string& path, double every) {
-            w.add_writer(handoff::take<std::shared_ptr<Writer>>(handoff::plugin("_hdf5").attr("make_writer")(path),
-                                                                handoff::writer),
+          [](World& w, const std::string& path, double every, bool overwrite) {
+            w.add_writer(handoff::take<std::shared_ptr<Writer>>(
+                             handoff::plugin("_hdf5").attr("make_writer")(path, overwrite), handoff::writer),
                          every);
           },
-          py::arg("path"), py::kw_only(), py::arg("every"))
+          py::arg("path"), py::kw_only(), py::arg("every"), py::arg("overwrite") = false,
+          "Records to the HDF5 file `path` (docs/file-format.md) now and every `every` s; an existing file is "
+          "refused unless overwrite=True.")
       .def("close", &World::close_writers, "Closes every recording (the files are complete afterwards).")
       .def("step", &World::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
       .def("_run", &World::run, py::arg("duration"), py::call_guard<py::gil_scoped_release>())

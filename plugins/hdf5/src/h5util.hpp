@@ -154,13 +154,37 @@ struct Ops {
   void attr_int(hid_t object, const std::string& name, int value) const {
     attribute(object, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}, &value);
   }
-  // A scalar variable-length UTF-8 string (h5py reads it as str).
+  // A scalar variable-length UTF-8 string (h5py reads it as str). Trajectory files only:
+  // template files use fixed-length strings (see fixed_string).
   void attr_string(hid_t object, const std::string& name, const std::string& value) const {
     Handle type(check_id(H5Tcopy(H5T_C_S1), "creating a string type"), H5Tclose);
     check(H5Tset_size(type.get(), H5T_VARIABLE), "creating a string type");
     check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "creating a string type");
     const char* text = value.c_str();
     attribute(object, name, type.get(), type.get(), {}, &text);
+  }
+  // A fixed-length UTF-8 string type of `size` bytes (at least 1), padded with NUL bytes.
+  Handle fixed_string(std::size_t size) const {
+    Handle type(check_id(H5Tcopy(H5T_C_S1), "creating a string type"), H5Tclose);
+    check(H5Tset_size(type.get(), std::max<std::size_t>(size, 1)), "creating a string type");
+    check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "creating a string type");
+    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "creating a string type");
+    return type;
+  }
+  // A scalar fixed-length string attribute of exactly the text's bytes (h5py reads bytes).
+  void attr_fixed_string(hid_t object, const std::string& name, const std::string& value) const {
+    Handle type = fixed_string(value.size());
+    const std::string padded = value.empty() ? std::string(1, '\0') : value;
+    attribute(object, name, type.get(), type.get(), {}, padded.data());
+  }
+  // A one-dimensional dataset of fixed-length strings, each padded to the longest.
+  void string_dataset(hid_t parent, const std::string& name, const std::vector<std::string>& values) const {
+    std::size_t width = 1;
+    for (const std::string& v : values) width = std::max(width, v.size());
+    std::string packed(width * values.size(), '\0');
+    for (std::size_t i = 0; i < values.size(); ++i) packed.replace(i * width, values[i].size(), values[i]);
+    Handle type = fixed_string(width);
+    dataset(parent, name, type.get(), type.get(), {static_cast<hsize_t>(values.size())}, packed.data());
   }
   // A fixed-size, contiguous dataset; a zero-size one is created and left unwritten.
   void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
@@ -177,19 +201,40 @@ struct Ops {
   }
 };
 
-// Creates (truncates) `path` for writing, in the 1.8 format and without timestamps;
-// std::invalid_argument with the reason when it cannot be created.
-inline Handle create_file(const std::string& path, const std::string& who) {
+// std::invalid_argument when `path` holds a NUL byte (the C library would cut the name there).
+inline void check_path(const std::string& path, const std::string& who) {
+  const std::size_t nul = path.find('\0');
+  if (nul != std::string::npos)
+    throw std::invalid_argument(who + ": the path '" + path.substr(0, nul) + "\\0...' holds a NUL byte at position " +
+                                std::to_string(nul) + "; file names cannot contain NUL");
+}
+
+// Creates `path` for writing, in the 1.8 format and without timestamps; an existing file is
+// truncated only when `overwrite` is set. std::invalid_argument with the reason when it cannot
+// be created.
+inline Handle create_file(const std::string& path, const std::string& who, bool overwrite = true) {
+  check_path(path, who);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (!overwrite) {
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::symlink_status(path, ec);
+    if (std::filesystem::exists(st) && !std::filesystem::is_directory(st))
+      throw std::invalid_argument(who + ": file '" + path +
+                                  "' already exists; pass overwrite=True to replace it (its contents are lost)");
+  }
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18) < 0 || !fcpl.valid() ||
       H5Pset_obj_track_times(fcpl.get(), 0) < 0)
     throw std::runtime_error(who + ": creating file properties failed: " + take_error_stack());
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  // Without overwrite, H5F_ACC_EXCL also refuses a file that appeared since the check above.
+  const hid_t file = H5Fcreate(path.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, fcpl.get(), fapl.get());
   if (file < 0) {
     const std::string stack = take_error_stack();
-    const std::string reason = create_failure_reason(path);
+    std::string reason = create_failure_reason(path);
+    std::error_code ec;
+    if (reason.empty() && !overwrite && std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
+      reason = "the file already exists; pass overwrite=True to replace it";
     throw std::invalid_argument(who + ": cannot create file '" + path +
                                 "': " + (reason.empty() ? os_reason(stack) : reason));
   }

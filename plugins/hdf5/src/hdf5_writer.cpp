@@ -246,12 +246,12 @@ void Hdf5Writer::Impl::write_scene(const WorldModel& model) {
   time = extendible(root, "time", H5T_IEEE_F64LE, {}, 8);
 }
 
-Hdf5Writer::Hdf5Writer(std::string path) : impl_(std::make_unique<Impl>()) {
+Hdf5Writer::Hdf5Writer(std::string path, bool overwrite) : impl_(std::make_unique<Impl>()) {
   impl_->path = std::move(path);
   impl_->context = "Hdf5Writer('" + impl_->path + "')";
   // Create the file now, so that a bad path fails before the run, not at its first frame. The
   // 1.8 format has no superblock status flags, so a file that was never closed still opens.
-  impl_->file = h5::create_file(impl_->path, "Hdf5Writer");
+  impl_->file = h5::create_file(impl_->path, "Hdf5Writer", overwrite);
 }
 
 Hdf5Writer::~Hdf5Writer() {
@@ -285,8 +285,14 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
     throw std::runtime_error("Hdf5Writer('" + im.path + "'): the number of bodies changed from " +
                              std::to_string(im.n_bodies) + " at begin() to " + std::to_string(model.n_bodies()) +
                              "; a trajectory file holds a fixed set of bodies");
-  // Body data first, /step, then /time last: a reader that takes T from /time's length sees only
-  // complete frames, whatever the other extents are.
+  // Crash consistency: /time is the commit point. Phase 1 extends and writes the body datasets
+  // and /step and flushes them (raw data, chunk indexes, object headers, superblock), so that
+  // every byte of the frame is handed to the operating system; only then does phase 2 extend
+  // /time and flush again. Until phase 2 has written /time's new extent, /time is one frame
+  // short, and its new extent never reaches the file before the frame's data (phase 2 touches
+  // only /time's own metadata). A reader that takes T from /time sees only complete frames.
+  // (Not covered: a kill during the phase-1 flush of a frame that splits a chunk-index B-tree
+  // node; see docs/file-format.md.)
   const double* none = nullptr;
   auto packed = [&](const auto& v) { return v.empty() ? none : v.front().data(); };
   im.append_series(im.position, packed(state.position), "/body/position");
@@ -295,10 +301,17 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
   const std::int64_t step = state.steps;
   im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
+  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the frame's data");
   const double t = state.time;
   im.append(im.time.get(), {}, H5T_NATIVE_DOUBLE, &t, "/time");
-  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
+  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing /time");
   ++im.n_frames;
+}
+
+void Hdf5Writer::flush(const WorldModel& /*model*/, const WorldState& /*state*/) {
+  Impl& im = *impl_;
+  if (im.state == Impl::State::ended || !im.file.valid()) return;
+  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
 }
 
 void Hdf5Writer::end(const WorldModel& /*model*/, const WorldState& /*state*/) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,7 +18,9 @@ namespace clumpdem {
 namespace {
 
 using h5::Handle;
-constexpr int kTemplateFormatVersion = 1;
+// 2: fixed-length strings, provenance as two string datasets. 1 (variable-length strings,
+// provenance as one attribute per key) is refused with a pointer to tools/upgrade_template.py.
+constexpr int kTemplateFormatVersion = 2;
 
 // The report's numbers, by name (one list for writing and reading).
 struct ReportField {
@@ -44,18 +47,35 @@ const ReportVector kReportVectors[] = {
     {"inertia_error", &QualityReport::inertia_error},
 };
 
-// Reading: every failure becomes std::invalid_argument naming the file and the object.
+// Limits on what a template file may ask the reader to hold (a file is refused, not read, past
+// them): a string of more than kMaxTextBytes, and any attribute or dataset whose data would be
+// larger than the file itself (the writer stores everything uncompressed and contiguous).
+constexpr hsize_t kMaxTextBytes = hsize_t(1) << 20;  // 1 MiB
+
+// Reading: every failure becomes std::invalid_argument naming the file and the object. Every
+// attribute and dataset is checked for its type class, element size, rank, shape and byte count
+// before anything is read or allocated; strings are fixed-length (variable-length strings and
+// attribute iteration are never used: libhdf5 1.10 crashes on damaged ones).
 struct Reader {
   std::string path;
+  hsize_t file_bytes = 0;
 
   [[noreturn]] void bad(const std::string& what) const {
     const std::string stack = h5::take_error_stack();
     fail("cannot read template file '", path, "': ", what, stack.empty() ? "" : " (" + stack + ")");
   }
+  // The object `name` of `parent` exists as a hard link (no soft or external links to follow).
+  void require_link(hid_t parent, const char* name, const std::string& what) const {
+    if (H5Lexists(parent, name, H5P_DEFAULT) <= 0) bad("missing " + what);
+    H5L_info_t info;
+    if (H5Lget_info(parent, name, &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD)
+      bad(what + " is not a plain object (a soft or external link)");
+  }
   Handle open_group(hid_t parent, const char* name) const {
-    if (H5Lexists(parent, name, H5P_DEFAULT) <= 0) bad(std::string("missing group '") + name + "'");
+    const std::string what = std::string("group '") + name + "'";
+    require_link(parent, name, what);
     const hid_t g = H5Gopen2(parent, name, H5P_DEFAULT);
-    if (g < 0) bad(std::string("cannot open group '") + name + "'");
+    if (g < 0) bad("cannot open " + what);
     return Handle(g, H5Gclose);
   }
   Handle open_attr(hid_t obj, const char* name) const {
@@ -64,70 +84,164 @@ struct Reader {
     if (a < 0) bad(std::string("cannot open attribute '") + name + "'");
     return Handle(a, H5Aclose);
   }
-  // A float64 attribute of exactly `count` values.
-  std::vector<double> doubles(hid_t obj, const char* name, hssize_t count) const {
+  // The dimensions of a simple or scalar (empty vector) dataspace; `what` names the object.
+  std::vector<hsize_t> extent(hid_t space_id, const std::string& what) const {
+    Handle space(space_id, H5Sclose);
+    if (!space.valid()) bad("cannot get the dataspace of " + what);
+    const H5S_class_t kind = H5Sget_simple_extent_type(space.get());
+    if (kind == H5S_SCALAR) return {};
+    if (kind != H5S_SIMPLE) bad(what + " has no data (null dataspace)");
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 0 || rank > H5S_MAX_RANK) bad("cannot get the shape of " + what);
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    if (H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) != rank) bad("cannot get the shape of " + what);
+    return dims;
+  }
+  static std::string shape_text(const std::vector<hsize_t>& dims) {
+    if (dims.empty()) return "a scalar";
+    std::string s = "shape (";
+    for (std::size_t i = 0; i < dims.size(); ++i) s += (i ? ", " : "") + std::to_string(dims[i]);
+    return s + (dims.size() == 1 ? ",)" : ")");
+  }
+  void expect_shape(const std::vector<hsize_t>& dims, const std::vector<hsize_t>& want, const std::string& what) const {
+    if (dims != want) bad(what + " has " + shape_text(dims) + ", expected " + shape_text(want));
+  }
+  // The elements of `dims` times `element_bytes`, refused past `limit` bytes (before any allocation).
+  hsize_t checked_bytes(const std::vector<hsize_t>& dims, hsize_t element_bytes, hsize_t limit,
+                        const std::string& what) const {
+    hsize_t bytes = element_bytes;
+    for (hsize_t d : dims) {
+      if (d != 0 && bytes > limit / d) bad(what + " (" + shape_text(dims) + ") is larger than the file can hold");
+      bytes *= d;
+    }
+    if (bytes > limit) bad(what + " (" + shape_text(dims) + ") is larger than the file can hold");
+    return bytes;
+  }
+  // A numeric type of class `cls`: float (4 or 8 bytes) or integer (1 to 8 bytes).
+  void expect_number(hid_t type_id, H5T_class_t cls, const std::string& what) const {
+    Handle type(type_id, H5Tclose);
+    if (!type.valid()) bad("cannot get the type of " + what);
+    const H5T_class_t c = H5Tget_class(type.get());
+    const std::size_t size = H5Tget_size(type.get());
+    if (cls == H5T_FLOAT && (c != H5T_FLOAT || (size != 4 && size != 8)))
+      bad(what + " is not a floating-point number (float64)");
+    if (cls == H5T_INTEGER && (c != H5T_INTEGER || size < 1 || size > 8)) bad(what + " is not an integer (int32)");
+  }
+  // A fixed-length string type (size checked against kMaxTextBytes): its size in bytes, and in
+  // `memory` a copy to read it with (the same size, padding and character set: a plain copy).
+  std::size_t expect_fixed_string(hid_t type_id, const std::string& what, Handle& memory) const {
+    Handle type(type_id, H5Tclose);
+    if (!type.valid()) bad("cannot get the type of " + what);
+    if (H5Tget_class(type.get()) != H5T_STRING) bad(what + " is not a string");
+    if (H5Tis_variable_str(type.get()) != 0)
+      bad(what +
+          " is a variable-length string (template format_version 1, no longer read); convert a trusted "
+          "file with tools/upgrade_template.py");
+    const std::size_t size = H5Tget_size(type.get());
+    if (size == 0 || size > kMaxTextBytes)
+      bad(what + " is a string of " + std::to_string(size) + " bytes (at most " + std::to_string(kMaxTextBytes) + ")");
+    memory = Handle(H5Tcopy(type.get()), H5Tclose);
+    if (!memory.valid()) bad("cannot copy the string type of " + what);
+    return size;
+  }
+  // The text of one fixed-length string of `size` bytes: up to the padding (NUL bytes).
+  std::string unpad(const char* data, std::size_t size, const std::string& what) const {
+    std::size_t n = size;
+    while (n > 0 && data[n - 1] == '\0') --n;
+    const std::string s(data, n);
+    if (s.find('\0') != std::string::npos) bad(what + " holds a NUL byte");
+    return s;
+  }
+  // A float64 attribute of shape `dims` (empty: scalar).
+  std::vector<double> doubles(hid_t obj, const char* name, const std::vector<hsize_t>& dims) const {
+    const std::string what = std::string("attribute '") + name + "'";
     Handle a = open_attr(obj, name);
-    Handle space(H5Aget_space(a.get()), H5Sclose);
-    if (!space.valid() || H5Sget_simple_extent_npoints(space.get()) != count)
-      bad(std::string("attribute '") + name + "' has the wrong size");
+    expect_number(H5Aget_type(a.get()), H5T_FLOAT, what);
+    expect_shape(extent(H5Aget_space(a.get()), what), dims, what);
+    hsize_t count = 1;
+    for (hsize_t d : dims) count *= d;  // at most 9
     std::vector<double> v(static_cast<std::size_t>(count));
-    if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data()) < 0) bad(std::string("cannot read attribute '") + name + "'");
+    if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data()) < 0) bad("cannot read " + what);
     return v;
   }
-  double scalar(hid_t obj, const char* name) const { return doubles(obj, name, 1)[0]; }
+  double scalar(hid_t obj, const char* name) const { return doubles(obj, name, {})[0]; }
+  // A scalar integer attribute whose value fits an int.
   int integer(hid_t obj, const char* name) const {
+    const std::string what = std::string("attribute '") + name + "'";
     Handle a = open_attr(obj, name);
-    int v = 0;
-    if (H5Aread(a.get(), H5T_NATIVE_INT, &v) < 0) bad(std::string("cannot read attribute '") + name + "'");
-    return v;
+    expect_number(H5Aget_type(a.get()), H5T_INTEGER, what);
+    expect_shape(extent(H5Aget_space(a.get()), what), {}, what);
+    long long v = 0;
+    if (H5Aread(a.get(), H5T_NATIVE_LLONG, &v) < 0) bad("cannot read " + what);
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      bad(what + " is " + std::to_string(v) + ", out of the int32 range");
+    return static_cast<int>(v);
   }
+  // A scalar fixed-length string attribute.
   std::string text(hid_t obj, const char* name) const {
+    const std::string what = std::string("attribute '") + name + "'";
     Handle a = open_attr(obj, name);
-    Handle type(H5Aget_type(a.get()), H5Tclose);
-    if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0)
-      bad(std::string("attribute '") + name + "' is not a string");
-    char* s = nullptr;
-    if (H5Aread(a.get(), type.get(), &s) < 0) bad(std::string("cannot read attribute '") + name + "'");
-    std::string out = s ? s : "";
-    H5free_memory(s);
-    return out;
+    Handle mem;
+    const std::size_t size = expect_fixed_string(H5Aget_type(a.get()), what, mem);
+    expect_shape(extent(H5Aget_space(a.get()), what), {}, what);
+    checked_bytes({}, size, file_bytes, what);
+    std::vector<char> buf(size);
+    if (H5Aread(a.get(), mem.get(), buf.data()) < 0) bad("cannot read " + what);
+    return unpad(buf.data(), size, what);
+  }
+  Handle open_dataset(hid_t parent, const char* name, const std::string& what) const {
+    require_link(parent, name, what);
+    Handle d(H5Dopen2(parent, name, H5P_DEFAULT), H5Dclose);
+    if (!d.valid()) bad("cannot open " + what);
+    return d;
   }
   // A float64 dataset of shape (rows, columns) (columns 0: one-dimensional).
   std::vector<double> dataset(hid_t parent, const char* name, hsize_t& rows, hsize_t columns) const {
-    if (H5Lexists(parent, name, H5P_DEFAULT) <= 0) bad(std::string("missing dataset '") + name + "'");
-    Handle d(H5Dopen2(parent, name, H5P_DEFAULT), H5Dclose);
-    if (!d.valid()) bad(std::string("cannot open dataset '") + name + "'");
-    Handle space(H5Dget_space(d.get()), H5Sclose);
-    const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
-    hsize_t dims[2] = {0, 0};
-    if (rank != (columns ? 2 : 1) || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
-        (columns && dims[1] != columns))
-      bad(std::string("dataset '") + name + "' has the wrong shape");
+    const std::string what = std::string("dataset '") + name + "'";
+    Handle d = open_dataset(parent, name, what);
+    expect_number(H5Dget_type(d.get()), H5T_FLOAT, what);
+    const std::vector<hsize_t> dims = extent(H5Dget_space(d.get()), what);
+    if (dims.size() != (columns ? 2u : 1u) || (columns && dims[1] != columns))
+      bad(what + " has " + shape_text(dims) + ", expected " +
+          (columns ? "(n, " + std::to_string(columns) + ")" : "(n,)"));
+    checked_bytes(dims, sizeof(double), file_bytes, what);
     rows = dims[0];
-    std::vector<double> v(rows * (columns ? columns : 1));
+    std::vector<double> v(static_cast<std::size_t>(rows * (columns ? columns : 1)));
     if (!v.empty() && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-      bad(std::string("cannot read dataset '") + name + "'");
+      bad("cannot read " + what);
     return v;
   }
+  // A one-dimensional dataset of fixed-length strings.
+  std::vector<std::string> strings(hid_t parent, const char* name) const {
+    const std::string what = std::string("dataset '") + name + "'";
+    Handle d = open_dataset(parent, name, what);
+    Handle mem;
+    const std::size_t size = expect_fixed_string(H5Dget_type(d.get()), what, mem);
+    const std::vector<hsize_t> dims = extent(H5Dget_space(d.get()), what);
+    if (dims.size() != 1) bad(what + " has " + shape_text(dims) + ", expected (n,)");
+    const hsize_t bytes = checked_bytes(dims, size, file_bytes, what);
+    std::vector<char> buf(static_cast<std::size_t>(bytes));
+    if (!buf.empty() && H5Dread(d.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+      bad("cannot read " + what);
+    std::vector<std::string> out;
+    for (hsize_t i = 0; i < dims[0]; ++i)
+      out.push_back(unpad(buf.data() + i * size, size, what + " element " + std::to_string(i)));
+    return out;
+  }
 };
-
-// Names of the attributes of a group, in HDF5's name order.
-herr_t collect_name(hid_t, const char* name, const H5A_info_t*, void* data) {
-  static_cast<std::vector<std::string>*>(data)->push_back(name);
-  return 0;
-}
 
 }  // namespace
 
 void save_template(const Template& t, const std::string& path) {
+  h5::check_path(path, "save_template");
   h5::Ops ops{"save_template('" + path + "')"};
   Handle file = h5::create_file(path, "save_template");
   const hid_t root = file.get();
 
   // Root: format, units, mass properties and the input-frame transform.
-  ops.attr_string(root, "format", "clumpdem-template");
+  ops.attr_fixed_string(root, "format", "clumpdem-template");
   ops.attr_int(root, "format_version", kTemplateFormatVersion);
-  ops.attr_string(root, "units", "SI (m, kg, s, N, rad)");
+  ops.attr_fixed_string(root, "units", "SI (m, kg, s, N, rad)");
   ops.attr_double(root, "mass", t.mass());
   ops.attr_doubles(root, "principal_inertia", {3}, t.principal_inertia().data());
   // Row-major 3x3, as NumPy reads it.
@@ -147,12 +261,18 @@ void save_template(const Template& t, const std::string& path) {
     ops.attr_double(g.get(), "young_modulus", m.young_modulus);
     ops.attr_double(g.get(), "poisson_ratio", m.poisson_ratio);
     ops.attr_double(g.get(), "density", m.density);
-    ops.attr_string(g.get(), "name", m.name);
+    ops.attr_fixed_string(g.get(), "name", m.name);
   }
-  // Provenance: one string attribute per key.
+  // Provenance: the keys (in order) and their values, as two string datasets.
   {
     Handle g = ops.group(root, "provenance");
-    for (const auto& [k, v] : t.provenance()) ops.attr_string(g.get(), k, v);
+    std::vector<std::string> keys, values;
+    for (const auto& [k, v] : t.provenance()) {
+      keys.push_back(k);
+      values.push_back(v);
+    }
+    ops.string_dataset(g.get(), "key", keys);
+    ops.string_dataset(g.get(), "value", values);
   }
   // Quality report.
   {
@@ -161,7 +281,7 @@ void save_template(const Template& t, const std::string& path) {
     ops.attr_int(g.get(), "valid", r.valid ? 1 : 0);
     ops.attr_int(g.get(), "n_spheres", r.n_spheres);
     ops.attr_int(g.get(), "mass_accuracy", r.mass_accuracy);
-    ops.attr_string(g.get(), "mass_source", r.mass_source);
+    ops.attr_fixed_string(g.get(), "mass_source", r.mass_source);
     for (const ReportField& f : kReportDoubles) ops.attr_double(g.get(), f.name, r.*f.value);
     for (const ReportVector& f : kReportVectors) ops.attr_doubles(g.get(), f.name, {3}, (r.*f.value).data());
   }
@@ -169,21 +289,35 @@ void save_template(const Template& t, const std::string& path) {
 }
 
 TemplatePtr load_template(const std::string& path) {
+  h5::check_path(path, "load_template");
   Reader rd{path};
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // A readable HDF5 file of the right format.
-  if (H5Fis_hdf5(path.c_str()) <= 0) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) fail("cannot read template file '", path, "': no such file");
-    rd.bad("not an HDF5 file, or corrupt");
-  }
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) fail("cannot read template file '", path, "': no such file");
+  if (!std::filesystem::is_regular_file(st)) fail("cannot read template file '", path, "': not a regular file");
+  rd.file_bytes = static_cast<hsize_t>(std::filesystem::file_size(path, ec));
+  if (ec) fail("cannot read template file '", path, "': cannot get its size (", ec.message(), ")");
+  if (H5Fis_hdf5(path.c_str()) <= 0) rd.bad("not an HDF5 file, or corrupt");
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) rd.bad("cannot open the file");
   const hid_t root = file.get();
-  if (H5Aexists(root, "format") <= 0 || rd.text(root, "format") != "clumpdem-template")
-    rd.bad("not a clumpdem template file (its 'format' attribute is not 'clumpdem-template')");
+  // The version first (an integer, safe to read), so that a version-1 file's variable-length
+  // strings are never read.
+  const char* const kNotTemplate = "not a clumpdem template file (its 'format' attribute is not 'clumpdem-template')";
+  if (H5Aexists(root, "format") <= 0 || H5Aexists(root, "format_version") <= 0) rd.bad(kNotTemplate);
   const int version = rd.integer(root, "format_version");
-  if (version != kTemplateFormatVersion) rd.bad("unsupported format_version " + std::to_string(version));
+  if (version == 1) {
+    if (H5Lexists(root, "sphere_centers", H5P_DEFAULT) <= 0) rd.bad(kNotTemplate);
+    rd.bad(
+        "template format_version 1 (variable-length strings) is no longer read, because damaged such files "
+        "crash libhdf5; convert a file you trust with `python tools/upgrade_template.py OLD NEW`");
+  }
+  if (rd.text(root, "format") != "clumpdem-template") rd.bad(kNotTemplate);
+  if (version != kTemplateFormatVersion)
+    rd.bad("unsupported format_version " + std::to_string(version) + " (this version reads " +
+           std::to_string(kTemplateFormatVersion) + ")");
 
   // Spheres and mass properties.
   hsize_t n = 0, nr = 0;
@@ -193,9 +327,9 @@ TemplatePtr load_template(const std::string& path) {
   std::vector<Vec3> centers(n);
   for (hsize_t i = 0; i < n; ++i) centers[i] = Vec3(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
   const double mass = rd.scalar(root, "mass");
-  const std::vector<double> inertia = rd.doubles(root, "principal_inertia", 3);
-  const std::vector<double> rot = rd.doubles(root, "input_rotation", 9);
-  const std::vector<double> com = rd.doubles(root, "input_center_of_mass", 3);
+  const std::vector<double> inertia = rd.doubles(root, "principal_inertia", {3});
+  const std::vector<double> rot = rd.doubles(root, "input_rotation", {3, 3});
+  const std::vector<double> com = rd.doubles(root, "input_center_of_mass", {3});
   const Mat3 rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.data());
 
   // Material.
@@ -207,11 +341,13 @@ TemplatePtr load_template(const std::string& path) {
   std::map<std::string, std::string> provenance;
   {
     Handle pg = rd.open_group(root, "provenance");
-    std::vector<std::string> names;
-    hsize_t idx = 0;
-    if (H5Aiterate2(pg.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
-      rd.bad("cannot list the provenance");
-    for (const std::string& k : names) provenance[k] = rd.text(pg.get(), k.c_str());
+    const std::vector<std::string> keys = rd.strings(pg.get(), "key");
+    const std::vector<std::string> values = rd.strings(pg.get(), "value");
+    if (keys.size() != values.size())
+      rd.bad("provenance has " + std::to_string(keys.size()) + " keys but " + std::to_string(values.size()) +
+             " values");
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (!provenance.emplace(keys[i], values[i]).second) rd.bad("provenance key '" + keys[i] + "' appears twice");
   }
 
   // Report.
@@ -224,7 +360,7 @@ TemplatePtr load_template(const std::string& path) {
     report.mass_source = rd.text(g.get(), "mass_source");
     for (const ReportField& f : kReportDoubles) report.*f.value = rd.scalar(g.get(), f.name);
     for (const ReportVector& f : kReportVectors) {
-      const std::vector<double> v = rd.doubles(g.get(), f.name, 3);
+      const std::vector<double> v = rd.doubles(g.get(), f.name, {3});
       report.*f.value = Vec3(v[0], v[1], v[2]);
     }
   }

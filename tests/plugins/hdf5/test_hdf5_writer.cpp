@@ -4,6 +4,7 @@
 #include <hdf5.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,12 +16,28 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "clumpdem/hdf5_writer.hpp"
 #include "clumpdem/world.hpp"
+
+// Interposes libc's pwrite, with which HDF5's sec2 driver writes the file: when
+// g_kill_after_writes reaches zero the process kills itself, right after that write (see
+// KillAfterEveryWriteOfAFrame). Inert while it is negative (every other test).
+namespace {
+volatile long g_kill_after_writes = -1;
+volatile long g_writes = 0;
+}  // namespace
+extern "C" ssize_t pwrite(int fd, const void* buf, size_t count, off_t offset) {
+  const ssize_t written = ::syscall(SYS_pwrite64, fd, buf, count, offset);
+  ++g_writes;
+  if (g_kill_after_writes > 0 && --g_kill_after_writes == 0) ::raise(SIGKILL);
+  return written;
+}
 
 namespace {
 
@@ -449,8 +466,50 @@ TEST_F(Hdf5WriterTest, ConstructorCreatesTheFile) {
     std::fputs("not an HDF5 file", old);
     std::fclose(old);
   }
-  Hdf5Writer w(path);  // truncates
+  try {
+    Hdf5Writer w(path);  // an existing file is refused by default
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("already exists"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("overwrite"), std::string::npos) << msg;
+  }
+  EXPECT_LE(H5Fis_hdf5(path.c_str()), 0);  // untouched
+  {
+    std::ifstream in(path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text, "not an HDF5 file");
+  }
+  Hdf5Writer w(path, /*overwrite=*/true);  // truncates
   EXPECT_GT(H5Fis_hdf5(path.c_str()), 0);
+}
+
+TEST_F(Hdf5WriterTest, NulInPathIsInvalidArgument) {
+  const std::string path = file("a") + std::string(1, '\0') + "b.h5";
+  try {
+    Hdf5Writer w(path);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("NUL"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(file("a")));  // nothing created under the cut name
+}
+
+TEST_F(Hdf5WriterTest, FlushIsCallableAtAnyTime) {
+  Scene scene;
+  const std::string path = file("flush.h5");
+  Hdf5Writer w(path);
+  w.flush(scene.world->model(), scene.world->state());  // before begin: nothing to write yet
+  w.begin(scene.world->model(), scene.world->state());
+  w.write_frame(scene.world->model(), scene.world->state());
+  w.flush(scene.world->model(), scene.world->state());
+  w.end(scene.world->model(), scene.world->state());
+  w.flush(scene.world->model(), scene.world->state());  // after end: no-op
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(read_doubles(f, "/time").dims, (std::vector<hsize_t>{1}));
+  H5Fclose(f);
 }
 
 TEST_F(Hdf5WriterTest, ChangedBodyCountThrows) {
@@ -551,5 +610,187 @@ void early_stop(const std::string& path, Stop how) {
 TEST_F(Hdf5WriterTest, EarlyExitLeavesReadableFile) { early_stop(file("exit.h5"), Stop::exit); }
 TEST_F(Hdf5WriterTest, KillLeavesReadableFile) { early_stop(file("kill.h5"), Stop::kill); }
 TEST_F(Hdf5WriterTest, AbortLeavesReadableFile) { early_stop(file("abort.h5"), Stop::abort); }
+
+// The checks of SigkillAtRandomMomentsLeavesCompleteFrames on one killed file; `frames` = T.
+void check_killed_file(const std::string& path, int run, int kBodies, hsize_t& frames) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << "run " << run << ": the killed file does not open";
+  const Array time = read_doubles(f, "/time");
+  ASSERT_EQ(time.dims.size(), 1u);
+  frames = time.dims[0];
+  ASSERT_GE(frames, 1u) << "run " << run;
+  // /step: 0, 1, 2, ... (a frame every step); /time increasing.
+  {
+    const hid_t d = H5Dopen2(f, "/step", H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    const hid_t space = H5Dget_space(d);
+    const std::vector<hsize_t> dims = dims_of(space);
+    H5Sclose(space);
+    ASSERT_EQ(dims.size(), 1u);
+    ASSERT_GE(dims[0], frames) << "run " << run;
+    std::vector<std::int64_t> steps(dims[0]);
+    ASSERT_GE(H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()), 0) << "run " << run;
+    for (hsize_t k = 0; k < frames; ++k) ASSERT_EQ(steps[k], static_cast<std::int64_t>(k)) << "run " << run;
+    H5Dclose(d);
+    for (hsize_t k = 1; k < frames; ++k) ASSERT_GT(time.values[k], time.values[k - 1]) << "run " << run;
+  }
+  // The first T frames of every body series, read as a hyperslab (the series may be longer).
+  for (const auto& [name, columns] : {std::pair<const char*, hsize_t>{"/body/position", 3},
+                                      {"/body/orientation", 4},
+                                      {"/body/velocity", 3},
+                                      {"/body/angular_velocity", 3}}) {
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    const hid_t space = H5Dget_space(d);
+    const std::vector<hsize_t> dims = dims_of(space);
+    ASSERT_EQ(dims.size(), 3u) << name;
+    ASSERT_GE(dims[0], frames) << "run " << run << " " << name << ": shorter than /time";
+    ASSERT_EQ(dims[1], static_cast<hsize_t>(kBodies)) << name;
+    ASSERT_EQ(dims[2], columns) << name;
+    const hsize_t start[3] = {0, 0, 0}, count[3] = {frames, dims[1], columns};
+    ASSERT_GE(H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr), 0);
+    const hid_t mem = H5Screate_simple(3, count, nullptr);
+    std::vector<double> v(frames * dims[1] * columns);
+    ASSERT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, v.data()), 0)
+        << "run " << run << " " << name << ": the first " << frames << " frames do not read";
+    for (double x : v) ASSERT_TRUE(std::isfinite(x)) << "run " << run << " " << name;
+    if (columns == 4) {
+      for (std::size_t q = 0; q < v.size(); q += 4) {
+        const double norm2 = v[q] * v[q] + v[q + 1] * v[q + 1] + v[q + 2] * v[q + 2] + v[q + 3] * v[q + 3];
+        ASSERT_NEAR(norm2, 1.0, 1e-9) << "run " << run << ": frame " << q / 4 / kBodies << " is not complete";
+      }
+    }
+    H5Sclose(mem);
+    H5Sclose(space);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+}
+
+// Crash consistency under SIGKILL at random moments: a child records 3,000 bodies with a frame
+// every step and is killed after a random delay; every frame up to /time's length must be there
+// and complete (step numbers in order, positions and velocities finite, unit quaternions: a frame
+// whose chunk was never written reads as HDF5's fill value 0). CLUMPDEM_KILL_RUNS sets the number
+// of kills (default 100); CLUMPDEM_KILL_KEEP=dir keeps a failing file there.
+// A lattice of n balls 1 cm apart, falling without contacts.
+std::unique_ptr<World> lattice(int n, const Material& glass, const TemplatePtr& ball) {
+  auto world = std::make_unique<World>(Vec3(0.0, 0.0, -9.81));
+  world->set_interaction(glass, glass, Interaction::from_restitution(0.5, 0.3));
+  for (int i = 0; i < n; ++i)
+    world->add_body(ball, Vec3(0.01 * (i % 15), 0.01 * ((i / 15) % 15), 0.1 + 0.01 * (i / 225)), quat_identity(),
+                    Vec3(0.01 * (i % 7), 0.0, 0.0));
+  world->set_dt(1e-5);
+  return world;
+}
+
+// Every crash point of a frame, exhaustively: a child records frames 0 .. F-1, then is killed
+// right after the k-th write (pwrite) of frame F, for k = 1, 2, ... until frame F completes.
+// Each file must hold F or F + 1 complete frames. F = CLUMPDEM_CRASH_FRAME (default 10 and 40).
+TEST_F(Hdf5WriterTest, KillAfterEveryWriteOfAFrame) {
+  constexpr int kBodies = 3000;
+  const Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
+  const TemplatePtr ball = Template::sphere(0.004, glass);
+  const std::unique_ptr<World> world = lattice(kBodies, glass, ball);
+  std::vector<int> crash_frames{10, 40};
+  if (const char* env = std::getenv("CLUMPDEM_CRASH_FRAME")) crash_frames = {std::max(2, std::atoi(env))};
+  for (const int frame : crash_frames) {
+    long writes_in_frame = 0;
+    for (long k = 1;; ++k) {
+      const std::string path = file("crash" + std::to_string(frame) + "_" + std::to_string(k) + ".h5");
+      std::fflush(nullptr);
+      const pid_t pid = ::fork();
+      ASSERT_GE(pid, 0);
+      if (pid == 0) {
+        world->add_writer(std::make_shared<Hdf5Writer>(path), world->dt());
+        world->step(frame - 1);  // frames 0 .. frame - 1 (the first step writes two)
+        g_writes = 0;
+        g_kill_after_writes = k;
+        world->step(1);  // frame `frame`, killed after its k-th write
+        g_kill_after_writes = -1;
+        ::_exit(g_writes > 0 && g_writes < 250 ? static_cast<int>(g_writes) : 255);  // completed: the count
+      }
+      int status = 0;
+      ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+      const bool killed = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+      ASSERT_TRUE(killed || (WIFEXITED(status) && WEXITSTATUS(status) != 255)) << status;
+      if (!killed) writes_in_frame = WEXITSTATUS(status);
+      hsize_t frames = 0;
+      check_killed_file(path, static_cast<int>(k), kBodies, frames);
+      if (HasFatalFailure()) {
+        ADD_FAILURE() << "frame " << frame << ", killed after write " << k;
+        if (const char* keep = std::getenv("CLUMPDEM_KILL_KEEP"))
+          fs::copy_file(path, fs::path(keep) / fs::path(path).filename());
+        return;
+      }
+      if (killed) {
+        EXPECT_TRUE(frames == static_cast<hsize_t>(frame) || frames == static_cast<hsize_t>(frame) + 1)
+            << "killed after write " << k << " of frame " << frame << ": " << frames << " frames";
+      } else {
+        EXPECT_EQ(frames, static_cast<hsize_t>(frame) + 1);
+      }
+      fs::remove(path);
+      if (!killed) break;
+    }
+    EXPECT_GT(writes_in_frame, 2) << "frame " << frame;
+    std::printf("frame %d: killed after each of its %ld writes\n", frame, writes_in_frame);
+  }
+}
+
+TEST_F(Hdf5WriterTest, SigkillAtRandomMomentsLeavesCompleteFrames) {
+  constexpr int kBodies = 3000;
+  // The child records kFrames frames, then waits; it is killed within 40 ms of its first frame
+  // (about the time of 60 frames here). kFrames < 65: the chunk indexes (v1 B-trees of 64
+  // entries per node) never split; see docs/file-format.md for longer files.
+  constexpr int kFrames = 60;
+  constexpr int kMaxDelayUs = 40000;
+  int runs = 100;
+  if (const char* env = std::getenv("CLUMPDEM_KILL_RUNS")) runs = std::max(1, std::atoi(env));
+  const Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
+  const TemplatePtr ball = Template::sphere(0.004, glass);
+  const std::unique_ptr<World> owner = lattice(kBodies, glass, ball);
+  World& world = *owner;
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay_us(0, kMaxDelayUs);
+  int min_frames = 1 << 30, max_frames = 0;
+  for (int run = 0; run < runs; ++run) {
+    const std::string path = file("kill" + std::to_string(run) + ".h5");
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(ready[0]);
+      world.add_writer(std::make_shared<Hdf5Writer>(path), world.dt());
+      world.step(1);  // begin() and the first frames
+      const char byte = 1;
+      if (::write(ready[1], &byte, 1) != 1) ::_exit(2);
+      world.step(kFrames - 2);  // (step(1) wrote frames 0 and 1)
+      ::pause();                // until killed
+      ::_exit(3);
+    }
+    ::close(ready[1]);
+    char byte = 0;
+    ASSERT_EQ(::read(ready[0], &byte, 1), 1) << "the child failed before recording";
+    ::close(ready[0]);
+    ::usleep(static_cast<useconds_t>(delay_us(rng)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << status;
+
+    hsize_t frames = 0;
+    check_killed_file(path, run, kBodies, frames);
+    if (HasFatalFailure()) {
+      if (const char* keep = std::getenv("CLUMPDEM_KILL_KEEP"))
+        fs::copy_file(path, fs::path(keep) / fs::path(path).filename());
+      return;
+    }
+    min_frames = std::min<int>(min_frames, static_cast<int>(frames));
+    max_frames = std::max<int>(max_frames, static_cast<int>(frames));
+    fs::remove(path);
+  }
+  std::printf("%d kills; frames per killed file: %d to %d\n", runs, min_frames, max_frames);
+}
 
 }  // namespace
