@@ -204,3 +204,18 @@ def test_signal_stops_run_at_a_step_boundary(sig, expected):
     if expected == "RuntimeError":
         assert "interrupted" in out and "SIGTERM" in out and "writers flushed" in out
     assert int(words[1]) > 1
+
+
+def test_recording_flushed_when_the_guard_stops_the_run(glass, floor, tmp_path):
+    h5py = pytest.importorskip("h5py")
+    w = trapped_ball(glass, floor, "grid")
+    path = str(tmp_path / "run.h5")
+    w.record(path, every=w.dt)  # a frame every step
+    with pytest.warns(RuntimeWarning), pytest.raises(RuntimeError, match="non-finite force"):
+        w.run(1.0, progress=False)
+    # The world (and its writer) is still open: the frames so far are in the file.
+    with h5py.File(path, "r", locking=False) as f:
+        t = f["time"][:]
+        assert len(t) == w.step_count + 1 and np.isfinite(t).all()
+        assert np.isfinite(f["body/position"][: len(t)]).all()
+    w.close()
