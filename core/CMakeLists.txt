@@ -39,7 +39,8 @@ set(CLUMPDEM_TEMPLATE_SOURCES
   src/templates/placement_common.cpp
   src/templates/placement_medial.cpp
   src/templates/placement_surface.cpp
-  src/templates/template_builder.cpp)
+  src/templates/template_builder.cpp
+  src/templates/progress.cpp)
 include(cmake/templates_independent.cmake)
 clumpdem_check_templates_independent(${CMAKE_CURRENT_SOURCE_DIR}/src/templates)
 

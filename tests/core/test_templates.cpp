@@ -169,3 +169,136 @@ TEST(Templates, DiagonalInertiaKeepsFrame) {
   EXPECT_NEAR((t->sphere_centers()[0] - Vec3(-0.1, 0, 0)).norm(), 0.0, 1e-15);
   EXPECT_NEAR((t->sphere_centers()[1] - Vec3(0.1, 0, 0)).norm(), 0.0, 1e-15);
 }
+
+// ---------------------------------------------------------------------------------------
+// Resource limits and progress of template generation (template_builder.hpp, progress.hpp).
+#include "clumpdem/progress.hpp"
+#include "clumpdem/template_builder.hpp"
+
+namespace {
+
+Material rock() { return Material::make(1e8, 0.25, 2650.0, "rock"); }
+
+template <typename F>
+std::string invalid_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no std::invalid_argument)";
+}
+
+// The 172-byte OBJ of issue 12: a unit cube with one vertex moved to z = 9e5.
+const char* kSpikeObj =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 900000\nv 0 1 1\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+}  // namespace
+
+TEST(TemplateLimits, LargeSphereClumpRefusedUpFrontWithTheEstimate) {
+  const Shape s = Shape::sphere(0.01);
+  BuildOptions o;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string msg = invalid_message([&] { solid_from_shape(s, 1024, o); });
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  EXPECT_NE(msg.find("1024 x 1024 x 1024 voxel grid"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("more than max_memory = 2 GiB"), std::string::npos) << msg;
+  // The estimate in the message is the function's.
+  const double est = estimate_build_memory(1024, 1024, 1024, M_PI / 6 * 1024.0 * 1024 * 1024, o);
+  EXPECT_GT(est, 40e9);
+  std::ostringstream gib;
+  gib.precision(6);
+  gib << est / 1073741824.0 << " GiB";
+  EXPECT_NE(msg.find(gib.str()), std::string::npos) << msg << " / " << gib.str();
+  // dim 400 too (the issue's 90-second case), and a lower limit refuses a small one.
+  EXPECT_NE(invalid_message([&] { solid_from_shape(s, 400, o); }).find("400 x 400 x 400"), std::string::npos);
+  o.max_memory = 1e6;
+  EXPECT_NE(invalid_message([&] { solid_from_shape(s, 40, o); }).find("max_memory = 0.000931323 GiB"),
+            std::string::npos);
+  o.max_memory = 0.0;
+  EXPECT_NE(invalid_message([&] { solid_from_shape(s, 8, o); }).find("max_memory must be a positive"),
+            std::string::npos);
+  // A raised limit lets dim 400 through the check (not built here).
+  o.max_memory = 8.0 * 1073741824.0;
+  EXPECT_NO_THROW(check_build_memory("x", 400, 400, 400, M_PI / 6 * 64e6, o));
+}
+
+TEST(TemplateLimits, SpikeMeshRefusedBeforeItsIndexIsAllocated) {
+  const TriangleMesh m = TriangleMesh::parse(kSpikeObj, "obj", "spike.obj");
+  BuildOptions o;
+  const SolidSource solid = solid_from_mesh(m, 16, "spike.obj", o);
+  const std::string msg = invalid_message([&] { build_template(solid, rock(), o); });
+  EXPECT_NE(msg.find("comparing the clump of"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("more than max_memory = 2 GiB"), std::string::npos) << msg;
+}
+
+TEST(TemplateLimits, ProgressIsReportedAndCanCancel) {
+  const Shape s = Shape::sphere(0.01);
+  BuildOptions o;
+  std::vector<double> seen;
+  {
+    ProgressScope scope(
+        [&](double f) {
+          seen.push_back(f);
+          return true;
+        },
+        "test", 0.0);  // report at every tick
+    build_template(solid_from_shape(s, 24, o), rock(), o);
+  }
+  ASSERT_GE(seen.size(), 10u);
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  // Fractions strictly inside (0, 1) from every stage.
+  EXPECT_GT(std::count_if(seen.begin(), seen.end(), [](double f) { return f > 0.0 && f < 0.15; }), 0);
+  EXPECT_GT(std::count_if(seen.begin(), seen.end(), [](double f) { return f >= 0.4 && f < 0.6; }), 0);
+  EXPECT_GT(std::count_if(seen.begin(), seen.end(), [](double f) { return f > 0.8 && f < 1.0; }), 0);
+
+  // Returning false cancels at once: the callback is not called again.
+  for (double stop_at : {0.05, 0.3, 0.5, 0.9}) {
+    int after = 0;
+    bool stopped = false;
+    try {
+      ProgressScope scope(
+          [&](double f) {
+            if (stopped) ++after;
+            stopped = stopped || f >= stop_at;
+            return !stopped;
+          },
+          "generating the test clump", 0.0);
+      build_template(solid_from_shape(s, 24, o), rock(), o);
+      ADD_FAILURE() << "not cancelled at " << stop_at;
+    } catch (const Cancelled& e) {
+      EXPECT_STREQ(e.what(), "generating the test clump cancelled (by the progress callback)");
+    }
+    EXPECT_TRUE(stopped);
+    EXPECT_EQ(after, 0);
+  }
+  // Without a scope nothing is reported and the result is the same.
+  const auto a = build_template(solid_from_shape(s, 12, o), rock(), o);
+  TemplatePtr b;
+  {
+    ProgressScope scope([](double) { return true; }, "x", 0.0);
+    b = build_template(solid_from_shape(s, 12, o), rock(), o);
+  }
+  EXPECT_EQ(a->sphere_radii(), b->sphere_radii());
+  EXPECT_EQ(a->mass(), b->mass());
+}
+
+TEST(TemplateLimits, VoxelGridChecks) {
+  BuildOptions o;
+  const std::string empty = invalid_message([&] { solid_from_voxels(VoxelGrid{}, o); });
+  EXPECT_NE(empty.find("positive"), std::string::npos) << empty;
+  VoxelGrid g;
+  g.nx = g.ny = g.nz = 2;
+  g.voxel_size = 1.0;
+  g.occupied.assign(8, 0);
+  EXPECT_NE(invalid_message([&] { solid_from_voxels(g, o); }).find("occupied"), std::string::npos);
+  g.occupied.assign(7, 1);
+  EXPECT_NE(invalid_message([&] { solid_from_voxels(g, o); }).find("8"), std::string::npos);
+  EXPECT_NE(invalid_message([&] {
+              check_build_memory("image", 100000, 100000, 100000, 0.0, o);
+            }).find("image: the 100000 x 100000 x 100000 voxel grid"),
+            std::string::npos);
+}

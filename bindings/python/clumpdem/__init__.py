@@ -58,3 +58,27 @@ class World(_World):
                 sys.stderr.flush()
         finally:
             sys.stderr.write("\n")
+
+
+class _ProgressBar:
+    """The progress bar of template generation on stderr (``Template.*(progress=True)``, the
+    default when stderr is a terminal): called with the fraction done."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.open = False
+
+    def __call__(self, fraction: float) -> bool:
+        bar = "#" * int(40 * fraction)
+        sys.stderr.write(f"\r{self.label} [{bar:<40}] {100 * fraction:5.1f} %")
+        sys.stderr.flush()
+        self.open = True
+        if fraction >= 1.0:
+            self.close()
+        return True
+
+    def close(self) -> None:
+        if self.open:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.open = False

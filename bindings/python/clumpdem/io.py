@@ -8,11 +8,14 @@ binary image); ``invert=True`` takes the dark phase instead.
 from __future__ import annotations
 
 import glob as _glob
+import math
+import operator
 import os
 
 import numpy as np
+import numpy.lib.format as npformat
 
-__all__ = ["read_raw", "read_npy", "read_hdf5", "read_slices", "to_occupancy"]
+__all__ = ["read_raw", "read_npy", "read_hdf5", "read_slices", "to_occupancy", "DEFAULT_MAX_BYTES"]
 
 
 def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> np.ndarray:
@@ -35,80 +38,211 @@ def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> 
     return np.ascontiguousarray(occ)
 
 
+# The most bytes a reader decodes (the raw data before thresholding): a file that would need
+# more is refused before anything is allocated; pass max_bytes= to allow more.
+DEFAULT_MAX_BYTES = 2 << 30
+
+
+def _fspath(path, what="file") -> str:
+    """os.fspath, refusing what the C library would truncate or misread."""
+    try:
+        path = os.fspath(path)
+    except TypeError:
+        raise ValueError(f"{what} name must be a str or os.PathLike (got {type(path).__name__})") from None
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    if "\0" in path:
+        raise ValueError(f"{what} name {path!r} contains a NUL byte")
+    if not path:
+        raise ValueError(f"{what} name is empty")
+    return path
+
+
 def _existing(path) -> str:
-    path = os.fspath(path)
+    path = _fspath(path)
     if not os.path.isfile(path):
         raise ValueError(f"no such file: '{path}'")
     return path
 
 
+def _check_size(path, what: str, nbytes: int, max_bytes) -> None:
+    limit = DEFAULT_MAX_BYTES if max_bytes is None else int(max_bytes)
+    if nbytes > limit:
+        raise ValueError(f"'{path}': {what} needs {nbytes} bytes ({nbytes / 2**30:.3g} GiB), more than the limit of "
+                         f"{limit} bytes; pass max_bytes= to allow more")
+
+
+def _voxel_dtype(path, dtype) -> np.dtype:
+    try:
+        dt = np.dtype(dtype)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"'{path}': {dtype!r} is not a NumPy dtype ({e})") from None
+    if dt.hasobject or dt.fields is not None or dt.subdtype is not None or dt.kind not in "biuf":
+        raise ValueError(f"'{path}': a voxel image must be of a boolean, integer or float dtype (got {dt})")
+    return dt
+
+
+def _shape3(path, shape) -> tuple:
+    try:
+        shape = tuple(operator.index(s) for s in shape)
+    except TypeError:
+        raise ValueError(f"'{path}': shape must be three positive integers (got {shape!r})") from None
+    if len(shape) != 3 or min(shape) <= 0:
+        raise ValueError(f"'{path}': shape must be three positive integers (got {shape})")
+    return shape
+
+
 def read_raw(path, shape, dtype="uint8", order: str = "C", offset: int = 0, threshold=None,
-             invert: bool = False) -> np.ndarray:
+             invert: bool = False, max_bytes: int | None = None) -> np.ndarray:
     """A headerless raw volume of ``shape`` (nx, ny, nz) elements of ``dtype`` (NumPy notation,
     e.g. ``"uint8"``, ``"<u2"``, ``"float32"``) after ``offset`` header bytes; ``order="F"`` when
-    x varies fastest in the file (the usual layout of CT exports), ``"C"`` when z does."""
+    x varies fastest in the file (the usual layout of CT exports), ``"C"`` when z does.
+    The file's size must be exactly ``offset`` plus the data; at most ``max_bytes`` of data
+    (default :data:`DEFAULT_MAX_BYTES`, 2 GiB)."""
     path = _existing(path)
-    shape = tuple(int(s) for s in shape)
-    if len(shape) != 3 or min(shape) <= 0:
-        raise ValueError(f"shape must be three positive sizes (got {shape})")
-    dt = np.dtype(dtype)
-    need = offset + dt.itemsize * int(np.prod(shape))
+    shape = _shape3(path, shape)
+    dt = _voxel_dtype(path, dtype)
+    if order not in ("C", "F"):
+        raise ValueError(f"'{path}': order must be 'C' or 'F' (got {order!r})")
+    try:
+        offset = operator.index(offset)
+    except TypeError:
+        raise ValueError(f"'{path}': offset must be an integer number of bytes (got {offset!r})") from None
+    if offset < 0:
+        raise ValueError(f"'{path}': offset must be >= 0 (got {offset})")
+    count = math.prod(shape)
+    need = offset + dt.itemsize * count
     size = os.path.getsize(path)
     if size != need:
         raise ValueError(f"'{path}' has {size} bytes, but shape {shape} of {dt} after {offset} header bytes needs {need}")
-    data = np.fromfile(path, dtype=dt, offset=offset).reshape(shape, order=order)
+    _check_size(path, f"shape {shape} of {dt}", dt.itemsize * count, max_bytes)
+    try:
+        data = np.fromfile(path, dtype=dt, count=count, offset=offset).reshape(shape, order=order)
+    except (OSError, ValueError) as e:
+        raise ValueError(f"cannot read '{path}' as a raw volume: {e}") from None
     return to_occupancy(data, threshold, invert)
 
 
-def read_npy(path, threshold=None, invert: bool = False) -> np.ndarray:
-    """A 3-D array saved with ``numpy.save``."""
+def read_npy(path, threshold=None, invert: bool = False, max_bytes: int | None = None) -> np.ndarray:
+    """A 3-D array saved with ``numpy.save`` (format versions 1.0 and 2.0; no pickles, no
+    structured dtypes). The header is checked before any data is read: a 3-D shape, a
+    boolean or numeric dtype, and no more data than the file holds and ``max_bytes`` allows."""
     path = _existing(path)
     try:
-        data = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as e:
-        raise ValueError(f"cannot read '{path}' as a .npy file: {e}") from None
+        with open(path, "rb") as fp:
+            try:
+                version = npformat.read_magic(fp)
+            except Exception as e:  # noqa: BLE001 - numpy raises several types for a bad magic
+                raise ValueError(f"not a .npy file ({e})") from None
+            if version == (1, 0):
+                header = npformat.read_array_header_1_0(fp)
+            elif version == (2, 0):
+                header = npformat.read_array_header_2_0(fp)
+            else:
+                raise ValueError(f"unsupported .npy format version {version[0]}.{version[1]} (expected 1.0 or 2.0)")
+            shape, fortran, dt = header
+            dt = _voxel_dtype(path, dt)
+            if len(shape) != 3:
+                raise ValueError(f"a voxel image must be 3-D (got shape {shape})")
+            count = math.prod(shape)
+            nbytes = count * dt.itemsize
+            start = fp.tell()
+            size = os.fstat(fp.fileno()).st_size
+            if size - start < nbytes:
+                raise ValueError(f"the header declares shape {shape} of {dt} ({nbytes} bytes) but the file holds "
+                                 f"only {size - start} bytes of data")
+            _check_size(path, f"shape {shape} of {dt}", nbytes, max_bytes)
+            data = np.fromfile(fp, dtype=dt, count=count)
+            if data.size != count:
+                raise ValueError(f"the file ends after {data.size} of {count} elements")
+            data = data.reshape(shape, order="F" if fortran else "C")
+    except ValueError as e:
+        msg = str(e)
+        raise ValueError(msg if msg.startswith(f"'{path}'") else f"cannot read '{path}' as a .npy file: {msg}") from None
+    except MemoryError:
+        raise
+    except Exception as e:  # noqa: BLE001 - EOFError, SyntaxError, TokenError, OSError, ...
+        raise ValueError(f"cannot read '{path}' as a .npy file: {type(e).__name__}: {e}") from None
     return to_occupancy(data, threshold, invert)
 
 
-def read_hdf5(path, dataset: str, threshold=None, invert: bool = False) -> np.ndarray:
-    """A 3-D dataset of an HDF5 file (h5py)."""
+def read_hdf5(path, dataset: str, threshold=None, invert: bool = False, max_bytes: int | None = None) -> np.ndarray:
+    """A 3-D dataset of an HDF5 file (h5py). At most ``max_bytes`` of data (the dataset's
+    uncompressed size; default 2 GiB) are read."""
     import h5py
 
     path = _existing(path)
+    if not isinstance(dataset, str):
+        raise ValueError(f"'{path}': the dataset name must be a str (got {type(dataset).__name__})")
+    if "\0" in dataset:
+        raise ValueError(f"'{path}': dataset name {dataset!r} contains a NUL byte")
     try:
         with h5py.File(path, "r") as f:
             if dataset not in f:
                 raise ValueError(f"'{path}' has no dataset '{dataset}' (it has: {', '.join(f.keys())})")
-            data = f[dataset][()]
-    except OSError as e:
-        raise ValueError(f"cannot read '{path}' as an HDF5 file: {e}") from None
+            d = f[dataset]
+            if not isinstance(d, h5py.Dataset):
+                raise ValueError(f"'{path}': '{dataset}' is a {type(d).__name__}, not a dataset")
+            dt = _voxel_dtype(path, d.dtype)
+            if d.ndim != 3:
+                raise ValueError(f"'{path}': dataset '{dataset}' must be 3-D (got shape {d.shape})")
+            _check_size(path, f"dataset '{dataset}' of shape {d.shape} and {dt}", math.prod(d.shape) * dt.itemsize,
+                        max_bytes)
+            data = d[()]
+    except ValueError as e:
+        msg = str(e)
+        raise ValueError(msg if msg.startswith(f"'{path}'") else f"cannot read '{path}' as an HDF5 file: {msg}") from None
+    except MemoryError:
+        raise
+    except Exception as e:  # noqa: BLE001 - h5py raises OSError, KeyError, TypeError, RuntimeError
+        raise ValueError(f"cannot read '{path}' as an HDF5 file: {type(e).__name__}: {e}") from None
     return to_occupancy(data, threshold, invert)
 
 
-def read_slices(paths, threshold=None, invert: bool = False) -> np.ndarray:
+def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | None = None) -> np.ndarray:
     """A stack of 2-D slices (TIFF, PNG or anything Pillow reads), one file per z, given as a
     list of paths or a glob pattern (sorted by name). Slice rows become y, columns x; the
-    result has shape (nx, ny, nz). Multi-page TIFF files contribute every page."""
+    result has shape (nx, ny, nz). Multi-page TIFF files contribute every page. At most
+    ``max_bytes`` of decoded slices (default 2 GiB)."""
     from PIL import Image, ImageSequence
 
-    if isinstance(paths, (str, os.PathLike)):
-        pattern = os.fspath(paths)
+    if isinstance(paths, (str, bytes, os.PathLike)):
+        pattern = _fspath(paths, "slice pattern")
         paths = sorted(_glob.glob(pattern))
         if not paths:
             raise ValueError(f"no slice files match '{pattern}'")
+    try:
+        paths = list(paths)
+    except TypeError:
+        raise ValueError(f"slices must be a glob pattern or a list of paths (got {type(paths).__name__})") from None
+    if not paths:
+        raise ValueError("no slice files given")
     planes = []
+    total = 0
     for p in paths:
         p = _existing(p)
         try:
             with Image.open(p) as im:
                 for page in ImageSequence.Iterator(im):
+                    w, h = page.size
+                    # Decoded as at most 4 bytes per pixel (mode F), before decoding.
+                    _check_size(p, f"the slices up to this one ({len(planes) + 1} planes)", total + 4 * w * h,
+                                max_bytes)
                     a = np.asarray(page.convert("F") if page.mode not in ("1", "L", "I;16", "I", "F") else page)
                     if a.ndim != 2:
                         raise ValueError(f"slice '{p}' is not a 2-D grey image")
                     planes.append(a)
-        except OSError as e:
-            raise ValueError(f"cannot read slice '{p}': {e}") from None
+                    total += a.nbytes
+        except ValueError as e:
+            msg = str(e)
+            raise ValueError(msg if f"'{p}'" in msg else f"cannot read slice '{p}': {msg}") from None
+        except MemoryError:
+            raise
+        except Exception as e:  # noqa: BLE001 - OSError, DecompressionBombError, SyntaxError, ...
+            raise ValueError(f"cannot read slice '{p}': {type(e).__name__}: {e}") from None
     if len({pl.shape for pl in planes}) != 1:
         raise ValueError(f"slices differ in size: {sorted({pl.shape for pl in planes})}")
+    if len({pl.dtype for pl in planes}) != 1:
+        planes = [pl.astype(np.float64) for pl in planes]
     stack = np.stack(planes, axis=-1)  # (rows = y, columns = x, z)
     return to_occupancy(np.transpose(stack, (1, 0, 2)), threshold, invert)

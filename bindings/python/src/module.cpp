@@ -15,13 +15,16 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <optional>
 
 #include "clumpdem/contact_models.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
+#include "clumpdem/progress.hpp"
 #include "clumpdem/template_builder.hpp"
+#include "clumpdem/text.hpp"
 #include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
 #include "handoff.hpp"
@@ -125,8 +128,9 @@ py::tuple time_broadphase(const std::string& name,
 
 // Build options from the keyword arguments shared by every template generator.
 BuildOptions build_options(double sparsity, const std::string& algorithm, int max_spheres, double target_volume_error,
-                           const std::string& mass_from, int mass_accuracy) {
+                           const std::string& mass_from, int mass_accuracy, double max_memory) {
   BuildOptions o;
+  o.max_memory = max_memory;
   o.placement.sparsity = sparsity;
   if (algorithm == "medial")
     o.placement.algorithm = PlacementOptions::Algorithm::medial;
@@ -143,22 +147,77 @@ BuildOptions build_options(double sparsity, const std::string& algorithm, int ma
   else
     fail("unknown mass_from '", mass_from, "' (choose 'solid' or 'union')");
   o.mass_accuracy = mass_accuracy;
-  o.placement.validate();
+  o.validate();
   return o;
 }
 
-// Builds with the GIL released (placement and integration take seconds).
-std::shared_ptr<Template> build(const SolidSource& solid, const Material& material, const BuildOptions& o) {
-  py::gil_scoped_release release;
-  return std::const_pointer_cast<Template>(build_template(solid, material, o));
+// Builds with the GIL released (voxelisation, placement and integration take seconds), in a
+// ProgressScope whose callback takes the GIL about every 0.1 s: it polls for signals (Ctrl-C
+// cancels the build, and the KeyboardInterrupt reaches Python) and calls `progress`, which is
+// None (a bar on stderr when it is a terminal), False (nothing), True (the bar) or a callable
+// f(fraction) that returns False to cancel (RuntimeError) or raises to abort (its exception).
+std::shared_ptr<Template> build(const std::function<SolidSource()>& make_solid, const Material& material,
+                                const BuildOptions& o, const py::object& progress) {
+  py::object fn;
+  py::object bar;
+  if (progress.is_none() ? py::module_::import("sys").attr("stderr").attr("isatty")().cast<bool>()
+                         : (PyBool_Check(progress.ptr()) && progress.cast<bool>())) {
+    bar = py::module_::import("clumpdem").attr("_ProgressBar")("template");
+    fn = bar;
+  } else if (!progress.is_none() && !PyBool_Check(progress.ptr())) {
+    if (!PyCallable_Check(progress.ptr()))
+      fail("progress must be None, True, False or a callable f(fraction) (got ",
+           py::str(py::type::of(progress).attr("__name__")).cast<std::string>(), ")");
+    fn = progress;
+  }
+  bool python_error = false;  // the callback left a Python exception to raise
+  const ProgressCallback callback = [&](double fraction) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      python_error = true;
+      return false;
+    }
+    if (!fn) return true;
+    try {
+      const py::object r = fn(fraction);
+      return r.ptr() != Py_False;
+    } catch (py::error_already_set& e) {
+      e.restore();
+      python_error = true;
+      return false;
+    }
+  };
+  try {
+    py::gil_scoped_release release;
+    ProgressScope scope(callback, "template generation");
+    return std::const_pointer_cast<Template>(build_template(make_solid(), material, o));
+  } catch (const Cancelled&) {
+    if (python_error) {
+      py::error_already_set err;  // takes the callback's exception (KeyboardInterrupt, ...)
+      if (bar) bar.attr("close")();
+      throw err;
+    }
+    if (bar) bar.attr("close")();
+    throw;
+  } catch (...) {
+    if (bar) bar.attr("close")();
+    throw;
+  }
 }
 
 // A 3-D boolean or integer array (nonzero = occupied) as a voxel grid.
-VoxelGrid grid_from_array(const py::array& a, double voxel_size, const Vec3& origin) {
+VoxelGrid grid_from_array(const py::array& a, double voxel_size, const Vec3& origin, const BuildOptions& o) {
   if (a.ndim() != 3) fail("occupancy must be a 3-D array (got ", a.ndim(), " dimensions)");
   const char kind = a.dtype().kind();
   if (kind != 'b' && kind != 'u' && kind != 'i')
     fail("occupancy must be a boolean or integer array (got dtype kind '", kind, "'); threshold it first");
+  for (int d = 0; d < 3; ++d)
+    if (a.shape(d) < 1 || a.shape(d) > 1048576)
+      fail("occupancy shape must be three sizes in [1, 1048576] (got (", a.shape(0), ", ", a.shape(1), ", ", a.shape(2),
+           "))");
+  // Before the copy below: the least any build from this grid needs (no voxel occupied).
+  check_build_memory("occupancy array", static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)),
+                     static_cast<int>(a.shape(2)), 0.0, o);
   auto flags = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(a.attr("astype")("bool"));
   std::vector<std::uint8_t> occ(flags.data(), flags.data() + flags.size());
   return VoxelGrid::make(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(2)),
@@ -363,80 +422,94 @@ PYBIND11_MODULE(_core, m) {
           "from_voxels",
           [](const py::array& occupancy, double voxel_size, const Material& material, Vec3 origin, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
-             int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            return build(solid_from_voxels(grid_from_array(occupancy, voxel_size, origin)), material, o);
+             int mass_accuracy, double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
+            const VoxelGrid grid = grid_from_array(occupancy, voxel_size, origin, o);
+            return build([&] { return solid_from_voxels(grid, o); }, material, o, progress);
           },
           py::arg("occupancy"), py::kw_only(), py::arg("voxel_size"), py::arg("material"),
           py::arg("origin") = Vec3::Zero(), py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial",
           py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid",
-          py::arg("mass_accuracy") = 7,
+          py::arg("mass_accuracy") = 7, py::arg("max_memory") = 2147483648.0, py::arg("progress") = py::none(),
           "A clump filling a 3-D occupancy array (nonzero = solid; axis 0 along x), voxels of voxel_size m.")
       .def_static(
           "from_mesh",
           [](const std::string& path, const Material& material, int dim, double scale, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
-             int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            TriangleMesh mesh = TriangleMesh::read(path);
+             int mass_accuracy, double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
             if (!(scale > 0.0) || !std::isfinite(scale)) fail("scale must be positive and finite (got ", scale, ")");
+            TriangleMesh mesh = TriangleMesh::read(path);
             for (Vec3& v : mesh.vertices) v *= scale;
-            return build(solid_from_mesh(mesh, dim, path), material, o);
+            for (const Vec3& v : mesh.vertices)
+              if (!v.allFinite())
+                fail("mesh file '", printable_name(path), "': a vertex is not finite after scaling by ", scale);
+            return build([&] { return solid_from_mesh(mesh, dim, path, o); }, material, o, progress);
           },
           py::arg("path"), py::kw_only(), py::arg("material"), py::arg("dim") = 16, py::arg("scale") = 1.0,
           py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0,
           py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
+          py::arg("max_memory") = 2147483648.0, py::arg("progress") = py::none(),
           "A clump from a closed triangle mesh (STL ASCII/binary, OBJ), voxelised with dim voxels along its "
           "largest extent; coordinates times scale give metres.")
       .def_static(
           "ellipsoid",
           [](Vec3 semi_axes, const Material& material, int dim, double sparsity, const std::string& algorithm,
-             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            return build(solid_from_shape(Shape::ellipsoid(semi_axes), dim), material, o);
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy,
+             double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
+            const Shape shape = Shape::ellipsoid(semi_axes);
+            return build([&] { return solid_from_shape(shape, dim, o); }, material, o, progress);
           },
           py::kw_only(), py::arg("semi_axes"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
           py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
-          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7, py::arg("max_memory") = 2147483648.0,
+          py::arg("progress") = py::none())
       .def_static(
           "box",
           [](Vec3 edges, const Material& material, int dim, double sparsity, const std::string& algorithm,
-             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            return build(solid_from_shape(Shape::box(edges), dim), material, o);
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy,
+             double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
+            const Shape shape = Shape::box(edges);
+            return build([&] { return solid_from_shape(shape, dim, o); }, material, o, progress);
           },
           py::kw_only(), py::arg("edges"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
           py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
-          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7)
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7, py::arg("max_memory") = 2147483648.0,
+          py::arg("progress") = py::none())
       .def_static(
           "cylinder",
           [](double radius, double length, const Material& material, int dim, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
-             int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            return build(solid_from_shape(Shape::cylinder(radius, length), dim), material, o);
+             int mass_accuracy, double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
+            const Shape shape = Shape::cylinder(radius, length);
+            return build([&] { return solid_from_shape(shape, dim, o); }, material, o, progress);
           },
           py::kw_only(), py::arg("radius"), py::arg("length"), py::arg("material"), py::arg("dim") = 16,
           py::arg("sparsity") = 30.0, py::arg("algorithm") = "medial", py::arg("max_spheres") = 0,
           py::arg("target_volume_error") = 0.0, py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
-          "Axis along z.")
+          py::arg("max_memory") = 2147483648.0, py::arg("progress") = py::none(), "Axis along z.")
       .def_static(
           "sphere_clump",
           [](double radius, const Material& material, int dim, double sparsity, const std::string& algorithm,
-             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy) {
-            const BuildOptions o =
-                build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from, mass_accuracy);
-            return build(solid_from_shape(Shape::sphere(radius), dim), material, o);
+             int max_spheres, double target_volume_error, const std::string& mass_from, int mass_accuracy,
+             double max_memory, const py::object& progress) {
+            const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
+                                                 mass_accuracy, max_memory);
+            const Shape shape = Shape::sphere(radius);
+            return build([&] { return solid_from_shape(shape, dim, o); }, material, o, progress);
           },
           py::kw_only(), py::arg("radius"), py::arg("material"), py::arg("dim") = 16, py::arg("sparsity") = 30.0,
           py::arg("algorithm") = "medial", py::arg("max_spheres") = 0, py::arg("target_volume_error") = 0.0,
-          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7,
-          "A clump approximating a sphere (the paper's P(dim, sparsity)).")
+          py::arg("mass_from") = "solid", py::arg("mass_accuracy") = 7, py::arg("max_memory") = 2147483648.0,
+          py::arg("progress") = py::none(), "A clump approximating a sphere (the paper's P(dim, sparsity)).")
       .def_static(
           "load",
           [](const std::string& path) {

@@ -2,6 +2,8 @@
 // an inside test, voxelisation and surface samples.
 #pragma once
 
+#include <array>
+
 #include <string>
 
 #include "clumpdem/mass_properties.hpp"
@@ -32,6 +34,8 @@ struct Shape {
   // `dim` voxels along the largest extent of the bounding box (the paper's grid dimension),
   // cubic voxels, a voxel occupied when its centre is inside; the grid just covers the box.
   VoxelGrid voxelize(int dim) const;
+  // The voxels per axis voxelize(dim) gives (dim in [1, 1024], else std::invalid_argument).
+  std::array<int, 3> voxel_dims(int dim) const;
   // Points on the exact surface, about `spacing` (m) apart, with outward normals and areas.
   SurfaceSamples surface_samples(double spacing) const;
   std::string describe() const;  // e.g. "ellipsoid (0.003, 0.002, 0.001) m"

@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/text.hpp"
 
 namespace clumpdem {
 namespace {
@@ -51,8 +52,8 @@ bool parse_integer(std::string_view t, long long& v) {
 struct Scanner {
   std::string_view s;
   std::size_t pos = 0;
-  int line = 1;
-  int token_line = 1;
+  std::size_t line = 1;
+  std::size_t token_line = 1;
   bool next(std::string_view& tok) {
     while (pos < s.size() && is_space(s[pos])) {
       if (s[pos] == '\n') ++line;
@@ -65,18 +66,30 @@ struct Scanner {
     token_line = line;
     return true;
   }
+  // The next token without consuming it.
+  bool peek(std::string_view& tok) const {
+    Scanner copy = *this;
+    return copy.next(tok);
+  }
 };
+
+// Limits of the text formats: a longer line is refused (no valid mesh needs one).
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+// Vertex indices are int.
+constexpr std::uint64_t kMaxVertices = 0x7fffffff;
 
 // Triangle soup with vertices welded where their coordinates are exactly equal (-0 == +0).
 class Welder {
  public:
   explicit Welder(TriangleMesh& m) : mesh_(m) {}
+  // -1 when the mesh already has kMaxVertices vertices.
   int index(const Vec3& p) {
     Key k;
     for (int i = 0; i < 3; ++i) {
       const double c = p[i] + 0.0;  // -0.0 becomes +0.0
       std::memcpy(&k[i], &c, sizeof c);
     }
+    if (mesh_.vertices.size() >= kMaxVertices && map_.find(k) == map_.end()) return -1;
     auto [it, inserted] = map_.try_emplace(k, static_cast<int>(mesh_.vertices.size()));
     if (inserted) mesh_.vertices.push_back(p);
     return it->second;
@@ -97,8 +110,30 @@ class Welder {
   std::unordered_map<Key, int, Hash> map_;
 };
 
+// `path` is the file's name (or the name given to parse()).
 [[noreturn]] void file_fail(const std::string& path, const std::string& what) {
-  fail("mesh file '", path, "': ", what);
+  fail("mesh file '", printable_name(path), "': ", what);
+}
+
+// A token of the file, quoted for a message.
+std::string q(std::string_view tok) { return "'" + quote_bytes(tok) + "'"; }
+
+// Refuses a text file with a line longer than kMaxLineBytes.
+void check_line_lengths(const std::string& path, const std::string& data, const char* format) {
+  std::size_t start = 0, line = 1;
+  while (start <= data.size()) {
+    std::size_t end = data.find('\n', start);
+    if (end == std::string::npos) end = data.size();
+    if (end - start > kMaxLineBytes)
+      file_fail(path, std::string(format) + " line " + std::to_string(line) + " is " + std::to_string(end - start) +
+                          " bytes long (at most " + std::to_string(kMaxLineBytes) + " bytes per line)");
+    start = end + 1;
+    ++line;
+  }
+}
+
+[[noreturn]] void too_many_vertices(const std::string& path) {
+  file_fail(path, "more than " + std::to_string(kMaxVertices) + " distinct vertices");
 }
 
 std::uint32_t le32(const unsigned char* p) {
@@ -114,7 +149,10 @@ float lefloat(const unsigned char* p) {
 
 TriangleMesh read_binary_stl(const std::string& path, const std::string& data) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
-  const std::uint64_t count = le32(bytes + 80);
+  const std::uint64_t count = le32(bytes + 80);  // read_stl checked 84 + 50 count == size
+  if (count > kMaxVertices / 3 + 1)
+    file_fail(path, "binary STL with " + std::to_string(count) + " triangles: more than this reader takes (" +
+                        std::to_string(kMaxVertices / 3 + 1) + ")");
   TriangleMesh m;
   Welder weld(m);
   m.triangles.reserve(count);
@@ -126,6 +164,7 @@ TriangleMesh read_binary_stl(const std::string& path, const std::string& data) {
       for (int i = 0; i < 3; ++i) p[i] = lefloat(rec + 12 + 12 * k + 4 * i);
       if (!p.allFinite()) file_fail(path, "binary STL triangle " + std::to_string(t) + " has a non-finite coordinate");
       tri[k] = weld.index(p);
+      if (tri[k] < 0) too_many_vertices(path);
     }
     m.triangles.push_back(tri);
   }
@@ -133,67 +172,73 @@ TriangleMesh read_binary_stl(const std::string& path, const std::string& data) {
 }
 
 TriangleMesh read_ascii_stl(const std::string& path, const std::string& data) {
+  check_line_lengths(path, data, "ASCII STL");
   Scanner sc{data};
   std::string_view tok;
   auto where = [&]() { return "ASCII STL line " + std::to_string(sc.token_line) + ": "; };
   auto expect = [&](const char* word, const char* context) {
     if (!sc.next(tok))
       file_fail(path, "ASCII STL ends unexpectedly (expected '" + std::string(word) + "' " + context + ")");
-    if (!iequals(tok, word))
-      file_fail(path, where() + "expected '" + word + "' " + context + ", found '" + std::string(tok) + "'");
+    if (!iequals(tok, word)) file_fail(path, where() + "expected '" + word + "' " + context + ", found " + q(tok));
   };
   auto number = [&](const char* context) {
     if (!sc.next(tok)) file_fail(path, std::string("ASCII STL ends unexpectedly in ") + context);
     double v;
-    if (!parse_number(tok, v)) file_fail(path, where() + "malformed number '" + std::string(tok) + "' in " + context);
+    if (!parse_number(tok, v)) file_fail(path, where() + "malformed number " + q(tok) + " in " + context);
     return v;
   };
 
   TriangleMesh m;
   Welder weld(m);
   expect("solid", "at the start");
+  // The rest of a 'solid' or 'endsolid' line is the solid's name, whatever its words
+  // ("solid", "endsolid" included): only 'facet normal' on the 'solid' line starts a facet
+  // (one-line files).
   bool in_solid = true;
-  int keyword_line = sc.token_line;  // line of the last 'solid' / 'endsolid': the rest is a name
+  std::size_t name_line = sc.token_line;
   while (true) {
     if (!sc.next(tok)) {
       if (in_solid) file_fail(path, "ASCII STL ends unexpectedly (missing 'endsolid')");
       break;
     }
     if (!in_solid) {
-      if (iequals(tok, "solid")) {  // the next solid of a multi-solid file
-        in_solid = true;
-        keyword_line = sc.token_line;
-      } else if (sc.token_line != keyword_line) {
-        file_fail(path, where() + "unexpected '" + std::string(tok) + "' after 'endsolid'");
-      }
+      if (sc.token_line == name_line) continue;  // a word of the name after 'endsolid'
+      if (!iequals(tok, "solid")) file_fail(path, where() + "unexpected " + q(tok) + " after 'endsolid'");
+      in_solid = true;  // the next solid of a multi-solid file
+      name_line = sc.token_line;
       continue;
     }
-    if (iequals(tok, "endsolid")) {
+    if (sc.token_line == name_line) {
+      std::string_view after;
+      if (!(iequals(tok, "facet") && sc.peek(after) && iequals(after, "normal"))) continue;  // a word of the name
+    } else if (iequals(tok, "endsolid")) {
       in_solid = false;
-      keyword_line = sc.token_line;
+      name_line = sc.token_line;
       continue;
+    } else if (!iequals(tok, "facet")) {
+      file_fail(path, where() + "expected 'facet' or 'endsolid', found " + q(tok));
     }
-    if (!iequals(tok, "facet")) {
-      if (sc.token_line == keyword_line) continue;  // a word of the solid's name
-      file_fail(path, where() + "expected 'facet' or 'endsolid', found '" + std::string(tok) + "'");
-    }
-    keyword_line = -1;
+    name_line = 0;  // line numbers start at 1
     expect("normal", "after 'facet'");
     for (int i = 0; i < 3; ++i) number("the facet normal");
     expect("outer", "after the facet normal");
     expect("loop", "after 'outer'");
-    std::vector<int> loop;
+    int v0 = -1, prev = -1, count = 0;
     while (true) {
       if (!sc.next(tok)) file_fail(path, "ASCII STL ends unexpectedly inside a facet");
       if (iequals(tok, "endloop")) break;
-      if (!iequals(tok, "vertex"))
-        file_fail(path, where() + "expected 'vertex' or 'endloop', found '" + std::string(tok) + "'");
+      if (!iequals(tok, "vertex")) file_fail(path, where() + "expected 'vertex' or 'endloop', found " + q(tok));
       Vec3 p;
       for (int i = 0; i < 3; ++i) p[i] = number("a vertex");
-      loop.push_back(weld.index(p));
+      const int v = weld.index(p);
+      if (v < 0) too_many_vertices(path);
+      // Polygons fanned from their first vertex.
+      if (count == 0) v0 = v;
+      if (count >= 2) m.triangles.push_back({v0, prev, v});
+      prev = v;
+      ++count;
     }
-    if (loop.size() < 3) file_fail(path, where() + "facet has " + std::to_string(loop.size()) + " vertices (needs 3)");
-    for (std::size_t k = 1; k + 1 < loop.size(); ++k) m.triangles.push_back({loop[0], loop[k], loop[k + 1]});
+    if (count < 3) file_fail(path, where() + "facet has " + std::to_string(count) + " vertices (needs 3)");
     expect("endfacet", "after 'endloop'");
   }
   return m;
@@ -241,13 +286,16 @@ TriangleMesh read_stl(const std::string& path, const std::string& data) {
 }
 
 TriangleMesh read_obj(const std::string& path, const std::string& data) {
+  check_line_lengths(path, data, "OBJ");
   TriangleMesh m;
+  // Faces are checked at the end (an index may refer to a vertex defined later): their
+  // 0-based indices in one array, each face as (first, count, line).
+  std::vector<long long> idx;
   struct PendingFace {
-    std::vector<long long> idx;  // 0-based after resolving negative indices; checked at the end
-    int line;
+    std::size_t first, count, line;
   };
   std::vector<PendingFace> faces;
-  int line_no = 0;
+  std::size_t line_no = 0;
   std::size_t pos = 0;
   while (pos < data.size()) {
     std::size_t end = data.find('\n', pos);
@@ -266,51 +314,76 @@ TriangleMesh read_obj(const std::string& path, const std::string& data) {
       for (int i = 0; i < 3; ++i) {
         std::string_view tok;
         if (!sc.next(tok)) file_fail(path, where() + "vertex needs three coordinates");
-        if (!parse_number(tok, p[i]))
-          file_fail(path, where() + "malformed number '" + std::string(tok) + "' in a vertex");
+        if (!parse_number(tok, p[i])) file_fail(path, where() + "malformed number " + q(tok) + " in a vertex");
       }
+      if (m.vertices.size() >= kMaxVertices) too_many_vertices(path);
       m.vertices.push_back(p);  // further values (w, colours) are ignored
     } else if (key == "f") {
-      PendingFace f;
-      f.line = line_no;
+      PendingFace f{idx.size(), 0, line_no};
       std::string_view tok;
       while (sc.next(tok)) {
-        const std::string_view first = tok.substr(0, tok.find('/'));  // "a", "a/b", "a//c", "a/b/c"
-        long long i;
-        if (!parse_integer(first, i)) file_fail(path, where() + "malformed face index '" + std::string(tok) + "'");
+        // "a", "a/b", "a//c", "a/b/c": the vertex index, then optional texture and normal indices.
+        std::string_view part[3];
+        int parts = 0;
+        for (std::string_view rest = tok;;) {
+          const std::size_t slash = rest.find('/');
+          if (parts == 3) file_fail(path, where() + "malformed face index " + q(tok));
+          part[parts++] = rest.substr(0, slash);
+          if (slash == std::string_view::npos) break;
+          rest = rest.substr(slash + 1);
+        }
+        long long i, unused;
+        bool ok = parse_integer(part[0], i);
+        for (int k = 1; k < parts; ++k) ok = ok && (part[k].empty() || parse_integer(part[k], unused));
+        if (!ok) file_fail(path, where() + "malformed face index " + q(tok));
         if (i == 0) file_fail(path, where() + "face index 0 is invalid (OBJ indices start at 1)");
         const long long nv = static_cast<long long>(m.vertices.size());
         if (i < 0) {
-          if (-i > nv)
+          if (i < -nv)  // (not -i > nv: -i overflows for the smallest long long)
             file_fail(path, where() + "face index " + std::to_string(i) + " out of range (only " + std::to_string(nv) +
                                 " vertices defined so far)");
-          f.idx.push_back(nv + i);
+          idx.push_back(nv + i);
         } else {
-          f.idx.push_back(i - 1);
+          idx.push_back(i - 1);
         }
+        ++f.count;
       }
-      if (f.idx.size() < 3)
-        file_fail(path, where() + "face has " + std::to_string(f.idx.size()) + " vertices (needs at least 3)");
-      faces.push_back(std::move(f));
+      if (f.count < 3)
+        file_fail(path, where() + "face has " + std::to_string(f.count) + " vertices (needs at least 3)");
+      faces.push_back(f);
     }
     // vt, vn, vp, g, o, s, usemtl, mtllib, l, p and anything else: ignored.
   }
   const long long nv = static_cast<long long>(m.vertices.size());
   for (const auto& f : faces) {
-    for (long long i : f.idx)
-      if (i >= nv)
-        file_fail(path, "OBJ line " + std::to_string(f.line) + ": face index " + std::to_string(i + 1) +
+    const long long* v = idx.data() + f.first;
+    for (std::size_t k = 0; k < f.count; ++k)
+      if (v[k] >= nv)
+        file_fail(path, "OBJ line " + std::to_string(f.line) + ": face index " + std::to_string(v[k] + 1) +
                             " out of range (" + std::to_string(nv) + " vertices)");
-    for (std::size_t k = 1; k + 1 < f.idx.size(); ++k)  // polygons fanned from their first vertex
-      m.triangles.push_back({static_cast<int>(f.idx[0]), static_cast<int>(f.idx[k]), static_cast<int>(f.idx[k + 1])});
+    for (std::size_t k = 1; k + 1 < f.count; ++k)  // polygons fanned from their first vertex
+      m.triangles.push_back({static_cast<int>(v[0]), static_cast<int>(v[k]), static_cast<int>(v[k + 1])});
   }
   return m;
 }
 
 }  // namespace
 
+TriangleMesh TriangleMesh::parse(const std::string& data, const std::string& format, const std::string& name) {
+  std::string f = format;
+  for (char& c : f) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (!f.empty() && f[0] == '.') f.erase(0, 1);
+  if (f != "stl" && f != "obj") file_fail(name, "unknown format " + q(format) + " (expected .stl or .obj)");
+  if (data.empty()) file_fail(name, "the file is empty");
+  TriangleMesh m = f == "obj" ? read_obj(name, data) : read_stl(name, data);
+  if (m.triangles.empty()) file_fail(name, "no triangles");
+  return m;
+}
+
 TriangleMesh TriangleMesh::read(const std::string& path) {
   namespace fs = std::filesystem;
+  check_no_nul(path, "mesh file name");
+  if (path.empty()) fail("mesh file name is empty");
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (!fs::exists(st)) file_fail(path, "no such file");
@@ -318,17 +391,13 @@ TriangleMesh TriangleMesh::read(const std::string& path) {
   if (!fs::is_regular_file(st)) file_fail(path, "not a regular file");
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".stl" && ext != ".obj") file_fail(path, "unknown extension '" + ext + "' (expected .stl or .obj)");
+  if (ext != ".stl" && ext != ".obj") file_fail(path, "unknown extension " + q(ext) + " (expected .stl or .obj)");
 
   std::ifstream in(path, std::ios::binary);
   if (!in) file_fail(path, "cannot be opened for reading");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) file_fail(path, "read error");
-  if (data.empty()) file_fail(path, "the file is empty");
-
-  TriangleMesh m = ext == ".obj" ? read_obj(path, data) : read_stl(path, data);
-  if (m.triangles.empty()) file_fail(path, "no triangles");
-  return m;
+  return parse(data, ext, path);
 }
 
 }  // namespace clumpdem

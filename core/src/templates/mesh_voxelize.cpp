@@ -11,24 +11,33 @@
 #include <vector>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 #include "mesh_internal.hpp"
 
 namespace clumpdem {
 
 using namespace mesh_internal;
 
-VoxelGrid TriangleMesh::voxelize(int dim) const {
+std::array<int, 3> TriangleMesh::voxel_dims(int dim) const {
   if (dim < 1 || dim > 1024) fail("voxelize: dim must be in [1, 1024] (got ", dim, ")");
-  check_closed();
   const Aabb box = bounds();
   const Vec3 ext = box.upper - box.lower;
   const double emax = ext.maxCoeff();
+  if (!std::isfinite(emax) || !(emax > 0.0)) fail("voxelize: the mesh's bounding box must be finite and non-empty");
   const double h = emax / dim;
-  int n[3];
+  std::array<int, 3> n;
   for (int a = 0; a < 3; ++a) {
     n[a] = ext[a] == emax ? dim : std::max(1, static_cast<int>(std::ceil(ext[a] / h - 1e-9)));
     n[a] = std::min(n[a], dim);
   }
+  return n;
+}
+
+VoxelGrid TriangleMesh::voxelize(int dim) const {
+  const std::array<int, 3> n = voxel_dims(dim);
+  check_closed();
+  const Aabb box = bounds();
+  const double h = (box.upper - box.lower).maxCoeff() / dim;
   const Vec3 centre = 0.5 * (box.lower + box.upper);
   Vec3 origin;
   for (int a = 0; a < 3; ++a) origin[a] = centre[a] - 0.5 * h * n[a];
@@ -55,7 +64,9 @@ VoxelGrid TriangleMesh::voxelize(int dim) const {
     first = std::max(first, 0);
     last = std::min(last, count - 1);
   };
-  for (const auto& tr : triangles) {
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    if ((t & 1023) == 0) progress_tick(static_cast<double>(t), 2.0 * static_cast<double>(triangles.size()));
+    const auto& tr = triangles[t];
     Vec3 p0 = vertices[tr[0]], p1 = vertices[tr[1]], p2 = vertices[tr[2]];
     const int s = orient2d(p0[0], p0[1], p1[0], p1[1], p2[0], p2[1]);
     if (s == 0) continue;  // vertical
@@ -100,6 +111,7 @@ VoxelGrid TriangleMesh::voxelize(int dim) const {
   }
   std::vector<std::uint8_t> occ(ncol * nz, 0);
   for (std::size_t c = 0; c < ncol; ++c) {
+    if ((c & 1023) == 0) progress_tick(static_cast<double>(ncol + c), 2.0 * static_cast<double>(ncol));
     auto first = sorted.begin() + static_cast<std::ptrdiff_t>(start[c]);
     auto last = sorted.begin() + static_cast<std::ptrdiff_t>(start[c + 1]);
     std::sort(first, last);

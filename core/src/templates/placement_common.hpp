@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "clumpdem/progress.hpp"
 #include "clumpdem/sphere_placement.hpp"
 
 namespace clumpdem::placement_internal {
@@ -187,7 +188,7 @@ class GridSymmetry {
     maps_.push_back(m);
     const std::size_t n = maps_.size() - 1;
     bool ok = true;
-    for (int i = lo_[0]; i <= hi_[0] && ok; ++i)
+    for (int i = lo_[0]; i <= hi_[0] && ok; ++i, progress_tick(i - lo_[0], hi_[0] - lo_[0] + 1))
       for (int j = lo_[1]; j <= hi_[1] && ok; ++j)
         for (int k = lo_[2]; k <= hi_[2]; ++k) {
           int q[3];

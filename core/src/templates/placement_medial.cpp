@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 #include "placement_common.hpp"
 
 namespace clumpdem::placement_internal {
@@ -31,11 +32,14 @@ namespace clumpdem::placement_internal {
 SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
   const double h = g.voxel_size;
   const double s = o.sparsity / 100.0;
+  progress_stage(0.15, 0.25);
   const std::vector<double> edt = g.distance_transform();
   if (edt.size() != g.occupied.size())
     fail("distance transform has ", edt.size(), " values for ", g.occupied.size(), " voxels");
   auto value = [&](int i, int j, int k) { return g.at(i, j, k) ? edt[g.index(i, j, k)] : 0.0; };
+  progress_stage(0.25, 0.3);
   const GridSymmetry sym(g);
+  progress_stage(0.3, 0.4);
 
   struct Candidate {
     double r;           // m
@@ -47,7 +51,7 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
   };
   std::vector<Candidate> cands;
   cands.reserve(g.count());
-  for (int i = 0; i < g.nx; ++i)
+  for (int i = 0; i < g.nx; ++i, progress_tick(i, g.nx))
     for (int j = 0; j < g.ny; ++j)
       for (int k = 0; k < g.nz; ++k) {
         if (!g.at(i, j, k)) continue;
@@ -123,9 +127,11 @@ SpherePacking place_medial(const VoxelGrid& g, const PlacementOptions& o) {
     return false;
   };
 
+  progress_stage(0.4, 0.6);
   SpherePacking out;
   Stopper stop(g, o);
-  for (std::size_t first = 0; first < cands.size();) {
+  for (std::size_t first = 0, orbits = 0; first < cands.size(); ++orbits) {
+    if ((orbits & 1023) == 0) progress_tick(static_cast<double>(first), static_cast<double>(cands.size()));
     std::size_t end = first + 1;
     while (end < cands.size() && cands[end].orbit == cands[first].orbit) ++end;
     const Candidate& c0 = cands[first];

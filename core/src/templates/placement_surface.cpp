@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 #include "placement_common.hpp"
 
 namespace clumpdem::placement_internal {
@@ -292,7 +293,10 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
     done[e] = 1;
     for (std::size_t m = 1; m < ng; ++m) done[image[e * ng + m]] = 1;
   };
-  for (std::size_t f : order) {
+  progress_stage(0.2, 0.5);
+  for (std::size_t tried = 0; tried < order.size(); ++tried) {
+    if ((tried & 255) == 0) progress_tick(static_cast<double>(tried), static_cast<double>(order.size()));
+    const std::size_t f = order[tried];
     if (done[f]) continue;
     mark_done(f);
     const double r_grown = grow(f);
@@ -386,7 +390,9 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
   // Holes: an occupied voxel centre farther than one voxel from every sphere (thin walls, where the
   // blurred surface is lost, or a part no tangent sphere reached) gets its medial sphere,
   // r = EDT - h/2, by descending EDT (ties by index).
+  progress_stage(0.5, 0.55);
   const std::vector<double> edt = g.distance_transform();
+  progress_stage(0.55, 0.6);
   std::vector<std::size_t> cand;
   for (std::size_t v = 0; v < g.occupied.size(); ++v)
     if (g.occupied[v]) cand.push_back(v);
@@ -429,6 +435,7 @@ SpherePacking place_surface(const VoxelGrid& g, const PlacementOptions& o) {
   };
   for (std::size_t s = 0; s < out.radii.size(); ++s) mark_near(out.centers[s], out.radii[s]);
   for (std::size_t n = 0; n < cand.size(); ++n) {
+    if ((n & 1023) == 0) progress_tick(static_cast<double>(n), static_cast<double>(cand.size()));
     if (near[n]) continue;
     const double r = std::max(edt[cand[n]] - 0.5 * h, 0.5 * h);
     const std::vector<std::size_t> members = ng > 1 ? image_slots(n) : std::vector<std::size_t>{n};

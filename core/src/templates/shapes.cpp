@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 
 namespace clumpdem {
 
@@ -163,16 +164,22 @@ MassProperties Shape::mass_properties(double density) const {
 // Voxelisation: cubic voxels of size (largest extent) / dim, n_axis = ceil(extent / size)
 // voxels per axis (1e-9 slack against round-off), the grid centred on the shape, a voxel
 // occupied when its centre is inside.
-VoxelGrid Shape::voxelize(int dim) const {
+std::array<int, 3> Shape::voxel_dims(int dim) const {
   if (dim < 1 || dim > 1024) fail("voxelisation dim must be in [1, 1024] (got ", dim, ")");
   const Vec3 extent = 2.0 * half_extent();
   const double vs = extent.maxCoeff() / dim;
-  int n[3];
+  std::array<int, 3> n;
   for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / vs - 1e-9)));
+  return n;
+}
+
+VoxelGrid Shape::voxelize(int dim) const {
+  const std::array<int, 3> n = voxel_dims(dim);
+  const double vs = 2.0 * half_extent().maxCoeff() / dim;
   const Vec3 origin = -0.5 * vs * Vec3(n[0], n[1], n[2]);
   std::vector<std::uint8_t> occ(static_cast<std::size_t>(n[0]) * n[1] * n[2], 0);
   std::size_t idx = 0;
-  for (int i = 0; i < n[0]; ++i)
+  for (int i = 0; i < n[0]; ++i, progress_tick(i, n[0]))
     for (int j = 0; j < n[1]; ++j)
       for (int k = 0; k < n[2]; ++k, ++idx) occ[idx] = inside(origin + vs * Vec3(i + 0.5, j + 0.5, k + 0.5)) ? 1 : 0;
   return VoxelGrid::make(n[0], n[1], n[2], vs, origin, std::move(occ));

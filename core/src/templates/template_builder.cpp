@@ -4,6 +4,7 @@
 #include "clumpdem/template_builder.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,8 @@
 #include <vector>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
+#include "clumpdem/text.hpp"
 #include "clumpdem/union_mass.hpp"
 
 namespace clumpdem {
@@ -239,7 +242,9 @@ class UnionIndex {
         items_.resize(start_[total]);
         fill.assign(start_.begin(), start_.end() - 1);
       }
-      for (std::size_t s : order) {
+      for (std::size_t n = 0; n < order.size(); ++n) {
+        if ((n & 255) == 0) progress_tick(static_cast<double>(pass * order.size() + n), 2.0 * order.size());
+        const std::size_t s = order[n];
         const double reach = r[s] + margin;
         const Vec3& cs = c[s];
         const int i0 = coord(cs[0] - reach, 0), i1 = coord(cs[0] + reach, 0);
@@ -358,6 +363,7 @@ SurfaceSamples union_surface_samples(const std::vector<Vec3>& c, const std::vect
     return Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
   };
   for (std::size_t s = 0; s < c.size(); ++s) {
+    if ((s & 255) == 0) progress_tick(static_cast<double>(s), static_cast<double>(c.size()));
     const double sphere_area = 4.0 * M_PI * r[s] * r[s];
     const long n = std::max(12L, static_cast<long>(std::ceil(sphere_area / area)));
     const double w = sphere_area / static_cast<double>(n);
@@ -379,7 +385,8 @@ struct SurfaceFigures {
   double rms = 0.0, max = 0.0, smoothness = 0.0;
 };
 
-SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<Vec3>& c, const std::vector<double>& r) {
+SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<Vec3>& c, const std::vector<double>& r,
+                               double max_memory) {
   SurfaceFigures f;
   double src_area = 0.0;
   for (double a : source.areas) src_area += a;
@@ -389,8 +396,29 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
   const double area = std::max(src_area / static_cast<double>(source.points.size()), sphere_area / 2e7);
   const double spacing = std::sqrt(area);
   const double src_spacing = std::sqrt(src_area / static_cast<double>(source.points.size()));
+  // The union's index has a cell of 2 spacing over the spheres' bounding box: with spheres
+  // much larger than the source's sample spacing (a mesh with a long thin spike) it can be
+  // huge; refused up front (a byte and a size_t per cell, and the lists).
+  {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      lo = lo.cwiseMin(c[i] - Vec3::Constant(r[i] + 2.0 * spacing));
+      hi = hi.cwiseMax(c[i] + Vec3::Constant(r[i] + 2.0 * spacing));
+    }
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / (2.0 * spacing)) + 1.0;
+    const double bytes = 9.0 * cells + 8.0 * static_cast<double>(source.points.size()) * 4.0;
+    if (!(bytes <= max_memory))
+      fail("template generation: comparing the clump of ", r.size(), " spheres with its source surface needs about ",
+           bytes / 1073741824.0, " GiB (an index of ", cells, " cells of ", 2.0 * spacing,
+           " m over the spheres), more than max_memory = ", max_memory / 1073741824.0,
+           " GiB; the spheres are far larger than the source's detail (use a larger dim, or raise max_memory)");
+  }
+  progress_stage(0.8, 0.82);
   const UnionIndex index(c, r, 2.0 * spacing, 2.0 * spacing);
+  progress_stage(0.82, 0.84);
   const SurfaceSamples clump = union_surface_samples(c, r, area, index);
+  progress_stage(0.84, 1.0);
 
   const DiscCloud src(source.points, source.normals, source.areas);
   const DiscCloud clp(clump.points, clump.normals, clump.areas);
@@ -398,7 +426,9 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
   double sum_w = 0.0, sum_wd2 = 0.0, sum_a = 0.0, sum_aa2 = 0.0;
   // (a) source samples: outside the union the distance to it is exact, inside it is the
   // distance to the sampled outer surface.
+  const double total = static_cast<double>(source.points.size() + clump.points.size());
   for (std::size_t i = 0; i < source.points.size(); ++i) {
+    if ((i & 1023) == 0) progress_tick(static_cast<double>(i), total);
     const Vec3& p = source.points[i];
     double d = index.signed_distance(p);
     if (d < 0.0) {
@@ -412,6 +442,7 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
   // (b) the clump's outer surface: distance to the sampled source surface, and the angle
   // between the two outward normals there.
   for (std::size_t i = 0; i < clump.points.size(); ++i) {
+    if ((i & 1023) == 0) progress_tick(static_cast<double>(source.points.size() + i), total);
     std::size_t which;
     const double d = src.nearest(clump.points[i], which);
     const Vec3 n_src = src.normal_near(clump.points[i], 2.0 * src_spacing, which);
@@ -439,25 +470,70 @@ std::string mass_source_name(BuildOptions::MassSource m) {
 }
 
 std::FILE* open_for_writing(const std::string& path, const char* what) {
+  check_no_nul(path, (std::string(what) + ": file name").c_str());
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) fail(what, ": cannot write '", path, "': ", std::strerror(errno));
+  if (!f) fail(what, ": cannot write '", printable_name(path), "': ", std::strerror(errno));
   return f;
 }
 
 void close_written(std::FILE* f, const std::string& path, const char* what) {
   const bool bad = std::ferror(f) != 0;
-  if (std::fclose(f) != 0 || bad) fail(what, ": writing '", path, "' failed");
+  if (std::fclose(f) != 0 || bad) fail(what, ": writing '", printable_name(path), "' failed");
 }
 
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
+// Resource limits.
+
+void BuildOptions::validate() const {
+  placement.validate();
+  check_accuracy(mass_accuracy);
+  if (!(max_memory > 0.0)) fail("max_memory must be a positive number of bytes (got ", max_memory, ")");
+}
+
+double estimate_build_memory(int nx, int ny, int nz, double occupied, const BuildOptions& o) {
+  const double n = static_cast<double>(nx) * ny * nz;
+  const double occ = std::min(std::max(occupied, 0.0), n);
+  // The flags (and one copy of them), the distance transform (a double per voxel), and per
+  // occupied voxel a medial candidate (56 bytes) or, for the surface algorithm, the hole
+  // candidates, their centres and bins (64 bytes) with two more size_t per voxel.
+  double bytes = 2.0 * n + 8.0 * n;
+  if (o.placement.algorithm == PlacementOptions::Algorithm::medial)
+    bytes += 56.0 * occ;
+  else
+    bytes += 16.0 * n + 64.0 * occ;
+  // The stopping rule's samples: a byte each, 8 per voxel over the padded grid (1 above 2^28).
+  if (o.placement.target_volume_error > 0.0) {
+    const double padded = (nx + 2.0) * (ny + 2.0) * (nz + 2.0);
+    bytes += padded * 8.0 <= 268435456.0 ? 8.0 * padded : padded;
+  }
+  // Surface samples of the source (about 24 per occupied voxel on the boundary, 56 bytes each,
+  // twice: the samples and the comparison's copy).
+  bytes += 2.0 * 56.0 * 24.0 * std::pow(occ, 2.0 / 3.0);
+  return bytes;
+}
+
+void check_build_memory(const std::string& what, int nx, int ny, int nz, double occupied, const BuildOptions& o) {
+  const double bytes = estimate_build_memory(nx, ny, nz, occupied, o);
+  if (!(bytes <= o.max_memory))
+    fail(what, ": the ", nx, " x ", ny, " x ", nz, " voxel grid (about ", occupied, " occupied voxels) needs about ",
+         bytes / 1073741824.0,
+         " GiB to build a template (estimate), more than "
+         "max_memory = ",
+         o.max_memory / 1073741824.0, " GiB; use a smaller dim or raise max_memory");
+}
+
+// ---------------------------------------------------------------------------------------
 // Solids.
 
-SolidSource solid_from_voxels(const VoxelGrid& grid) {
+SolidSource solid_from_voxels(const VoxelGrid& grid, const BuildOptions& options) {
+  options.validate();
   SolidSource s;
   // make() validates (shape, voxel size, origin, size of the flags, at least one voxel).
   s.grid = VoxelGrid::make(grid.nx, grid.ny, grid.nz, grid.voxel_size, grid.origin, grid.occupied);
+  check_build_memory("voxel image", grid.nx, grid.ny, grid.nz, static_cast<double>(s.grid.count()), options);
+  progress_stage(0.0, 0.15);
   s.unit_density_mass_properties = s.grid.mass_properties(1.0);
   s.surface = s.grid.boundary_samples();
   s.provenance = {
@@ -468,11 +544,19 @@ SolidSource solid_from_voxels(const VoxelGrid& grid) {
   return s;
 }
 
-SolidSource solid_from_shape(const Shape& shape, int dim) {
+SolidSource solid_from_shape(const Shape& shape, int dim, const BuildOptions& options) {
   if (dim < 1) fail("dim (voxels across the bounding box) must be >= 1 (got ", dim, ")");
+  options.validate();
+  const MassProperties unit = shape.mass_properties(1.0);
+  const std::array<int, 3> n = shape.voxel_dims(dim);
+  const double h = 2.0 * shape.half_extent().maxCoeff() / dim;
+  check_build_memory(shape.describe() + " at dim " + std::to_string(dim), n[0], n[1], n[2], unit.mass / (h * h * h),
+                     options);
   SolidSource s;
+  progress_stage(0.0, 0.1);
   s.grid = shape.voxelize(dim);
-  s.unit_density_mass_properties = shape.mass_properties(1.0);
+  s.unit_density_mass_properties = unit;
+  progress_stage(0.1, 0.15);
   s.surface = shape.surface_samples(0.5 * s.grid.voxel_size);
   check_surface(s.surface, "shape");
   s.provenance = {{"source", "shape"},
@@ -482,11 +566,22 @@ SolidSource solid_from_shape(const Shape& shape, int dim) {
   return s;
 }
 
-SolidSource solid_from_mesh(const TriangleMesh& mesh, int dim, const std::string& source_name) {
+SolidSource solid_from_mesh(const TriangleMesh& mesh, int dim, const std::string& source_name,
+                            const BuildOptions& options) {
   if (dim < 1) fail("dim (voxels across the bounding box) must be >= 1 (got ", dim, ")");
+  options.validate();
+  if (mesh.triangles.empty()) fail("mesh '", printable_name(source_name), "' has no triangles");
+  const std::array<int, 3> n = mesh.voxel_dims(dim);
+  const Aabb box = mesh.bounds();
+  const double h = (box.upper - box.lower).maxCoeff() / dim;
+  const double n_all = static_cast<double>(n[0]) * n[1] * n[2];
+  check_build_memory("mesh '" + printable_name(source_name) + "' at dim " + std::to_string(dim), n[0], n[1], n[2],
+                     std::min(std::abs(mesh.volume()) / (h * h * h), n_all), options);
   SolidSource s;
+  progress_stage(0.0, 0.1);
   s.grid = mesh.voxelize(dim);  // checks that the mesh is closed first
   s.unit_density_mass_properties = mesh.mass_properties(1.0);
+  progress_stage(0.1, 0.15);
   s.surface = mesh.surface_samples(0.5 * s.grid.voxel_size);
   check_surface(s.surface, "mesh");
   s.provenance = {{"source", "mesh"},
@@ -504,18 +599,20 @@ TemplatePtr build_template(const SolidSource& solid, const Material& material, c
   const auto t0 = std::chrono::steady_clock::now();
   // Input, before any expensive work.
   check_body_material(material);
-  options.placement.validate();
-  check_accuracy(options.mass_accuracy);
+  options.validate();
   const std::string mass_source = mass_source_name(options.mass_source);
   solid.unit_density_mass_properties.validate();
   check_surface(solid.surface, "source solid");
+  const VoxelGrid& g = solid.grid;
+  check_build_memory("template generation", g.nx, g.ny, g.nz, static_cast<double>(g.count()), options);
 
-  // Spheres, in the frame of the grid.
+  // Spheres, in the frame of the grid (stages 0.15 to 0.6).
   const SpherePacking packing = place_spheres(solid.grid, options.placement);
   if (packing.radii.empty()) throw std::runtime_error("sphere placement produced no sphere");
 
   // Both mass properties; the template takes the chosen one.
   const double rho = material.density;
+  progress_stage(0.6, 0.8);
   const UnionMassProperties um = union_mass_properties(packing.centers, packing.radii, rho, options.mass_accuracy);
   const MassProperties solid_mp = scaled(solid.unit_density_mass_properties, rho);
   const MassProperties& chosen = options.mass_source == BuildOptions::MassSource::solid ? solid_mp : um.value;
@@ -533,7 +630,8 @@ TemplatePtr build_template(const SolidSource& solid, const Material& material, c
   for (int a = 0; a < 3; ++a)
     rep.inertia_error[a] =
         (rep.clump_principal_inertia[a] - rep.source_principal_inertia[a]) / rep.source_principal_inertia[a];
-  const SurfaceFigures sf = surface_figures(solid.surface, packing.centers, packing.radii);
+  progress_stage(0.8, 1.0);
+  const SurfaceFigures sf = surface_figures(solid.surface, packing.centers, packing.radii, options.max_memory);
   rep.surface_deviation_rms = sf.rms;
   rep.surface_deviation_max = sf.max;
   rep.smoothness = sf.smoothness;
@@ -552,6 +650,7 @@ TemplatePtr build_template(const SolidSource& solid, const Material& material, c
   if (prov.find("source") == prov.end()) prov["source"] = "voxels";
 
   rep.generation_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ProgressScope::finish();
   return base->with_metadata(std::move(prov), rep);
 }
 

@@ -59,6 +59,7 @@
 #include <utility>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 
 namespace clumpdem {
 
@@ -196,6 +197,7 @@ class OctreeIntegrator {
       std::size_t n = 0;
       bool full = false;
       for (std::size_t k = 0; k < count; ++k) {
+        if (depth < 3 && (k & 4095) == 4095) progress_tick(done_, 1.0);  // long lists near the root
         const int idx = cand_[begin + k];
         const int c = classify(spheres_[static_cast<std::size_t>(idx)], cx0, cy0, cz0, half);
         if (c == 2) {
@@ -211,9 +213,16 @@ class OctreeIntegrator {
         ++cells_;
       } else {
         visit(depth + 1, cx0, cy0, cz0, child_begin, n);
+        if (depth + 1 < 3) continue;  // its children counted the progress
+      }
+      // Progress: the fraction of the cube's volume done, counted down to depth 3.
+      if (depth < 3) {
+        done_ += std::ldexp(1.0, -3 * (depth + 1));
+        progress_tick(done_, 1.0);
       }
     }
   }
+  double done_ = 0.0;
 
   // A mixed leaf cell (side 1): kSub^3 sub-cells, each certified or sampled at its centre.
   void leaf(double x0, double y0, double z0, std::size_t begin, std::size_t count) {

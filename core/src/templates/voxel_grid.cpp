@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "clumpdem/error.hpp"
+#include "clumpdem/progress.hpp"
 
 namespace clumpdem {
 
@@ -153,11 +154,12 @@ std::vector<double> VoxelGrid::distance_transform() const {
     edt_1d(f.data(), d.data(), n + 2, v.data(), z.data());
     for (int q = 0; q < n; ++q) g[start + q * stride] = d[q + 1];
   };
-  for (int i = 0; i < nx; ++i)
+  const double rows = static_cast<double>(nx) + nx + ny;  // progress: one tick per row of lines
+  for (int i = 0; i < nx; ++i, progress_tick(i, rows))
     for (int j = 0; j < ny; ++j) line(index(i, j, 0), 1, nz);
-  for (int i = 0; i < nx; ++i)
+  for (int i = 0; i < nx; ++i, progress_tick(nx + i, rows))
     for (int k = 0; k < nz; ++k) line(index(i, 0, k), static_cast<std::size_t>(nz), ny);
-  for (int j = 0; j < ny; ++j)
+  for (int j = 0; j < ny; ++j, progress_tick(2.0 * nx + j, rows))
     for (int k = 0; k < nz; ++k) line(index(0, j, k), static_cast<std::size_t>(ny) * nz, nx);
   // Square root, metres (empty voxels stay 0).
   for (double& x : g) x = voxel_size * std::sqrt(x);

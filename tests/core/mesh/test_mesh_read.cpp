@@ -206,3 +206,105 @@ TEST(MeshRead, ObjMalformed) {
   expect_read_error("twof.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", {"2 vertices"});
   expect_read_error("novf.obj", "# only vertices\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n", {"no triangles"});
 }
+
+// The solid's name is the rest of the 'solid' / 'endsolid' line, whatever its words.
+TEST(MeshRead, AsciiStlSolidNamesThatAreKeywords) {
+  const TriangleMesh cube = box();
+  const std::string body = ascii_stl(cube).substr(ascii_stl(cube).find('\n') + 1);  // facets and endsolid line
+  const std::string facets = body.substr(0, body.rfind("endsolid"));
+  for (const std::string name : {"solid", "solid x", "SOLID x", "endsolid", "endsolid solid", "facet", ""}) {
+    SCOPED_TRACE("name '" + name + "'");
+    const std::string text = "solid " + name + "\n" + facets + "endsolid " + name + "\n";
+    EXPECT_EQ(canonical(read_text("named.stl", text)), canonical(cube));
+    // No name on the closing line, and two solids with that name.
+    EXPECT_EQ(canonical(read_text("named2.stl", "solid " + name + "\n" + facets + "endsolid\n")), canonical(cube));
+    const TriangleMesh shifted = box(Vec3(2, 0, 0), Vec3(3, 1, 1));
+    const std::string second = ascii_stl(shifted);
+    const std::string facets2 = second.substr(second.find('\n') + 1, second.rfind("endsolid") - second.find('\n') - 1);
+    const TriangleMesh two =
+        read_text("named3.stl", text + "solid " + name + "\n" + facets2 + "endsolid " + name + "\n");
+    EXPECT_EQ(two.triangles.size(), 24u);
+  }
+  // Without any name and without a final newline.
+  EXPECT_EQ(canonical(read_text("noname.stl", "solid\n" + facets + "endsolid")), canonical(cube));
+  // Still refused: words after the 'endsolid' line that are not a new solid.
+  expect_read_error("after.stl", "solid solid\n" + facets + "endsolid solid\nfacet\n", {"unexpected 'facet'"});
+}
+
+// Messages quote the file's bytes escaped (printable ASCII only), truncated.
+TEST(MeshRead, MessagesEscapeNonAsciiBytes) {
+  std::string s = ascii_stl(box());
+  s.replace(s.find("vertex 1 0 0"), 12, "vertex 1 \xff\xfe\xe9 0");
+  expect_read_error("latin.stl", s, {"malformed number '\\xff\\xfe\\xe9'"});
+  const std::string obj = "v 0 0 0\nv 1 \xc3\x28 0\n";
+  expect_read_error("bad_utf8.obj", obj, {"OBJ line 2", "malformed number '\\xc3('"});
+  const std::string long_token(5000, '7');
+  expect_read_error("long_token.obj", "v 0 0 " + long_token + "x\n",
+                    {"malformed number '7777777777777777777777777777777777777777... (5001 bytes)'"});
+  std::string msg;
+  try {
+    TriangleMesh::parse("v 0 0 \x01\x7f\n", "obj", "mem");
+  } catch (const std::invalid_argument& e) {
+    msg = e.what();
+  }
+  EXPECT_THAT(msg, ::testing::HasSubstr("'\\x01\\x7f'"));
+  for (unsigned char c : msg) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << msg;
+}
+
+TEST(MeshRead, NamesWithNulBytesOrInvalidUtf8) {
+  const std::string nul = temp_path("a") + std::string(1, '\0') + "b.stl";
+  expect_invalid([&] { TriangleMesh::read(nul); }, {"contains a NUL byte", "\\x00"});
+  expect_invalid([&] { TriangleMesh::read(""); }, {"empty"});
+  // A name that is not UTF-8 is escaped in messages; valid UTF-8 is kept.
+  expect_invalid([&] { TriangleMesh::parse("", "stl", "caf\xe9.stl"); }, {"'caf\\xe9.stl'"});
+  expect_invalid([&] { TriangleMesh::parse("", "stl", "caf\xc3\xa9.stl"); }, {"'caf\xc3\xa9.stl'", "empty"});
+  expect_invalid([&] { TriangleMesh::parse("solid", "ply", "x"); }, {"unknown format 'ply'"});
+}
+
+TEST(MeshRead, ParseFromBytesMatchesRead) {
+  const TriangleMesh cube = box();
+  for (const std::string& data : {ascii_stl(cube), binary_stl(cube)})
+    EXPECT_EQ(canonical(TriangleMesh::parse(data, ".STL", "memory")), canonical(cube));
+  EXPECT_EQ(TriangleMesh::parse(cube_obj(), "obj", "memory").triangles, cube.triangles);
+}
+
+TEST(MeshRead, BinaryStlHugeCountsAndNonFinite) {
+  std::string bin = binary_stl(box());
+  // A count of 2^32 - 1 in a small file: refused by size, before anything is allocated.
+  std::string huge = bin;
+  for (int i = 0; i < 4; ++i) huge[80 + i] = '\xff';
+  expect_read_error("huge_count.stl", huge, {"truncated binary STL", "4294967295 triangles", "214748364834 bytes"});
+  // NaN and infinity in a vertex.
+  for (const std::uint32_t bits : {0x7fc00000u, 0x7f800000u, 0xff800000u}) {
+    std::string bad = bin;
+    for (int i = 0; i < 4; ++i) bad[84 + 12 + i] = static_cast<char>((bits >> (8 * i)) & 0xff);
+    expect_read_error("nonfinite.stl", bad, {"binary STL triangle 0 has a non-finite coordinate"});
+  }
+  // Truncated at every length below the header and inside the records: never a crash.
+  for (std::size_t n = 0; n < bin.size(); n += 7) {
+    try {
+      TriangleMesh::parse(bin.substr(0, n), "stl", "cut");
+      ADD_FAILURE() << "a truncated binary STL of " << n << " bytes was accepted";
+    } catch (const std::invalid_argument&) {
+    }
+  }
+}
+
+TEST(MeshRead, ObjIndicesAndLongLines) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  expect_read_error("llmin.obj", tri + "f -9223372036854775808 1 2\n",
+                    {"face index -9223372036854775808 out of range"});
+  expect_read_error("llbig.obj", tri + "f 99999999999999999999 1 2\n", {"malformed face index '99999999999999999999'"});
+  expect_read_error("slashes.obj", tri + "f 1/1/1/1 2 3\n", {"malformed face index '1/1/1/1'"});
+  expect_read_error("badvt.obj", tri + "f 1/x 2 3\n", {"malformed face index '1/x'"});
+  expect_read_error("inf.obj", "v 0 0 inf\n", {"malformed number 'inf'"});
+  expect_read_error("later.obj", "f 1 2 3\n" + tri + "f 1 2 5\n",
+                    {"OBJ line 5", "face index 5 out of range (3 vertices)"});
+  // Faces may refer to vertices defined later (positive indices).
+  EXPECT_EQ(TriangleMesh::parse("f 1 2 3\n" + tri, "obj", "m").triangles.size(), 1u);
+  // A line longer than 1 MiB, in either text format.
+  expect_read_error("longline.obj", tri + "# " + std::string(1 << 20, 'x') + "\nf 1 2 3\n",
+                    {"OBJ line 4 is 1048578 bytes long", "at most 1048576"});
+  expect_read_error("longline.stl", "solid " + std::string(1 << 20, 'x') + "\nendsolid\n",
+                    {"ASCII STL line 1 is 1048582 bytes long"});
+}
