@@ -112,12 +112,12 @@ def test_large_sphere_clump_refused_up_front(rock):
 
 def test_progress_callback_fractions(rock):
     seen = []
-    t = cd.Template.sphere_clump(radius=0.01, material=rock, dim=40, progress=seen.append)
+    t = cd.Template.sphere_clump(radius=0.01, material=rock, dim=24, progress=seen.append)
     assert t.n_spheres > 0
     assert seen[0] == 0.0 and seen[-1] == 1.0
     assert seen == sorted(seen)
     # The same template as without progress.
-    u = cd.Template.sphere_clump(radius=0.01, material=rock, dim=40, progress=False)
+    u = cd.Template.sphere_clump(radius=0.01, material=rock, dim=24, progress=False)
     assert np.array_equal(t.sphere_radii, u.sphere_radii)
     with pytest.raises(ValueError, match="progress must be"):
         cd.Template.sphere_clump(radius=0.01, material=rock, dim=8, progress=3)
