@@ -219,7 +219,9 @@ class DiscCloud {
 // min_i (|p - c_i| - r_i) (negative inside the union, the exact distance to it outside).
 class UnionIndex {
  public:
-  UnionIndex(const std::vector<Vec3>& c, const std::vector<double>& r, double cell, double margin)
+  // Refuses (std::invalid_argument) lists of more than max_memory bytes, counted before they
+  // are allocated.
+  UnionIndex(const std::vector<Vec3>& c, const std::vector<double>& r, double cell, double margin, double max_memory)
       : c_(c), r_(r), cell_(cell), margin_(margin) {
     lo_ = Vec3::Constant(std::numeric_limits<double>::infinity());
     Vec3 hi = -lo_;
@@ -239,6 +241,12 @@ class UnionIndex {
     for (int pass = 0; pass < 2; ++pass) {
       if (pass == 1) {
         for (std::size_t k = 0; k < total; ++k) start_[k + 1] += start_[k];
+        const double bytes = 8.0 * static_cast<double>(start_[total]) + 9.0 * static_cast<double>(total);
+        if (!(bytes <= max_memory))
+          fail("template generation: the index of the clump's ", c.size(), " spheres for the quality report needs ",
+               bytes / 1073741824.0, " GiB (", start_[total], " entries in ", total,
+               " cells), more than max_memory = ", max_memory / 1073741824.0,
+               " GiB (use a larger sparsity, or raise max_memory)");
         items_.resize(start_[total]);
         fill.assign(start_.begin(), start_.end() - 1);
       }
@@ -407,7 +415,9 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
     }
     double cells = 1.0;
     for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / (2.0 * spacing)) + 1.0;
-    const double bytes = 9.0 * cells + 8.0 * static_cast<double>(source.points.size()) * 4.0;
+    // The cells, and the samples: the clump's outer surface about as many as the source's
+    // (56 bytes each, and 72 in each nearest-neighbour index).
+    const double bytes = 9.0 * cells + 200.0 * static_cast<double>(source.points.size());
     if (!(bytes <= max_memory))
       fail("template generation: comparing the clump of ", r.size(), " spheres with its source surface needs about ",
            bytes / 1073741824.0, " GiB (an index of ", cells, " cells of ", 2.0 * spacing,
@@ -415,7 +425,7 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
            " GiB; the spheres are far larger than the source's detail (use a larger dim, or raise max_memory)");
   }
   progress_stage(0.8, 0.82);
-  const UnionIndex index(c, r, 2.0 * spacing, 2.0 * spacing);
+  const UnionIndex index(c, r, 2.0 * spacing, 2.0 * spacing, max_memory);
   progress_stage(0.82, 0.84);
   const SurfaceSamples clump = union_surface_samples(c, r, area, index);
   progress_stage(0.84, 1.0);
