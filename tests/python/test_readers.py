@@ -277,3 +277,22 @@ def test_read_slices_faults(tmp_path):
         cd.io.read_slices([])
     with pytest.raises(ValueError, match="NUL"):
         cd.io.read_slices(str(tmp_path / "s\0*.png"))
+
+
+def test_mesh_paths_of_every_kind(rock, tmp_path):
+    p = tmp_path / "cube.stl"
+    p.write_text(f"solid cube\n{facets()}endsolid cube\n")
+    assert cd.Template.from_mesh(p, material=rock, dim=8, progress=False).n_spheres > 0  # os.PathLike
+    # A name that is not UTF-8 (bytes, or str with surrogate escapes): read, named escaped.
+    raw = os.fsencode(tmp_path) + b"/caf\xe9.stl"
+    with open(raw, "wb") as f:
+        f.write(p.read_bytes())
+    t = cd.Template.from_mesh(raw, material=rock, dim=8, progress=False)
+    assert t.provenance["mesh"].endswith("caf\\xe9.stl")
+    assert cd.Template.from_mesh(os.fsdecode(raw), material=rock, dim=8, progress=False).n_spheres == t.n_spheres
+    with pytest.raises(ValueError, match=r"caf\\xe9\.stl\.stl': no such file"):
+        cd.Template.from_mesh(os.fsdecode(raw) + ".stl", material=rock)
+    with pytest.raises(ValueError, match="mesh path must be a str, bytes or os.PathLike"):
+        cd.Template.from_mesh(3, material=rock)
+    with pytest.raises(ValueError, match="NUL byte"):
+        t.export_yade(str(tmp_path / "x\0.txt"))

@@ -151,6 +151,18 @@ BuildOptions build_options(double sparsity, const std::string& algorithm, int ma
   return o;
 }
 
+// A file name from Python as the file system's bytes: str (undecodable bytes kept by
+// os.fsencode's surrogateescape), bytes or os.PathLike; the C++ side refuses NUL bytes.
+std::string fs_path(const py::object& path, const char* what) {
+  try {
+    return py::module_::import("os").attr("fsencode")(path).cast<std::string>();
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_TypeError)) throw;
+    fail(what, " must be a str, bytes or os.PathLike (got ",
+         py::str(py::type::of(path).attr("__name__")).cast<std::string>(), ")");
+  }
+}
+
 // Builds with the GIL released (voxelisation, placement and integration take seconds), in a
 // ProgressScope whose callback takes the GIL about every 0.1 s: it polls for signals (Ctrl-C
 // cancels the build, and the KeyboardInterrupt reaches Python) and calls `progress`, which is
@@ -435,12 +447,13 @@ PYBIND11_MODULE(_core, m) {
           "A clump filling a 3-D occupancy array (nonzero = solid; axis 0 along x), voxels of voxel_size m.")
       .def_static(
           "from_mesh",
-          [](const std::string& path, const Material& material, int dim, double scale, double sparsity,
+          [](const py::object& path_arg, const Material& material, int dim, double scale, double sparsity,
              const std::string& algorithm, int max_spheres, double target_volume_error, const std::string& mass_from,
              int mass_accuracy, double max_memory, const py::object& progress) {
             const BuildOptions o = build_options(sparsity, algorithm, max_spheres, target_volume_error, mass_from,
                                                  mass_accuracy, max_memory);
             if (!(scale > 0.0) || !std::isfinite(scale)) fail("scale must be positive and finite (got ", scale, ")");
+            const std::string path = fs_path(path_arg, "mesh path");
             TriangleMesh mesh = TriangleMesh::read(path);
             for (Vec3& v : mesh.vertices) v *= scale;
             for (const Vec3& v : mesh.vertices)
@@ -524,10 +537,14 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("path"))
       .def(
-          "export_yade", [](const Template& t, const std::string& path) { write_yade_clumps(t, path); },
+          "export_yade",
+          [](const Template& t, const py::object& path) { write_yade_clumps(t, fs_path(path, "export path")); },
           py::arg("path"), "Member spheres for YADE's ymport.textClumps (x y z r clumpId).")
       .def(
-          "export_liggghts", [](const Template& t, const std::string& path) { write_liggghts_multisphere(t, path); },
+          "export_liggghts",
+          [](const Template& t, const py::object& path) {
+            write_liggghts_multisphere(t, fs_path(path, "export path"));
+          },
           py::arg("path"), "Member spheres for LIGGGHTS' fix particletemplate/multisphere (x y z r).")
       .def("report", &report_dict, "Quality report: volumes, errors, surface deviation, smoothness, time.")
       .def_property_readonly("provenance", &Template::provenance, "source, algorithm, parameters")

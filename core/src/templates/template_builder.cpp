@@ -595,7 +595,7 @@ SolidSource solid_from_mesh(const TriangleMesh& mesh, int dim, const std::string
   s.surface = mesh.surface_samples(0.5 * s.grid.voxel_size);
   check_surface(s.surface, "mesh");
   s.provenance = {{"source", "mesh"},
-                  {"mesh", source_name},
+                  {"mesh", printable_name(source_name)},
                   {"triangles", std::to_string(mesh.triangles.size())},
                   {"dim", std::to_string(dim)},
                   {"voxel_size", num(s.grid.voxel_size)}};
