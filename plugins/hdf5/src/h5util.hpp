@@ -209,10 +209,12 @@ inline void check_path(const std::string& path, const std::string& who) {
                                 std::to_string(nul) + "; file names cannot contain NUL");
 }
 
-// Creates `path` for writing, in the 1.8 format and without timestamps; an existing file is
-// truncated only when `overwrite` is set. std::invalid_argument with the reason when it cannot
-// be created.
-inline Handle create_file(const std::string& path, const std::string& who, bool overwrite = true) {
+// Creates `path` for writing, without timestamps, in the file format of library versions
+// `low`..`high` (default: the 1.8 format; H5F_LIBVER_V110 for both: the 1.10 format that SWMR
+// writing needs); an existing file is truncated only when `overwrite` is set.
+// std::invalid_argument with the reason when it cannot be created.
+inline Handle create_file(const std::string& path, const std::string& who, bool overwrite = true,
+                          H5F_libver_t low = H5F_LIBVER_EARLIEST, H5F_libver_t high = H5F_LIBVER_V18) {
   check_path(path, who);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!overwrite) {
@@ -224,7 +226,7 @@ inline Handle create_file(const std::string& path, const std::string& who, bool 
   }
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18) < 0 || !fcpl.valid() ||
+  if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), low, high) < 0 || !fcpl.valid() ||
       H5Pset_obj_track_times(fcpl.get(), 0) < 0)
     throw std::runtime_error(who + ": creating file properties failed: " + take_error_stack());
   // Without overwrite, H5F_ACC_EXCL also refuses a file that appeared since the check above.

@@ -250,8 +250,8 @@ Hdf5Writer::Hdf5Writer(std::string path, bool overwrite) : impl_(std::make_uniqu
   impl_->path = std::move(path);
   impl_->context = "Hdf5Writer('" + impl_->path + "')";
   // Create the file now, so that a bad path fails before the run, not at its first frame. The
-  // 1.8 format has no superblock status flags, so a file that was never closed still opens.
-  impl_->file = h5::create_file(impl_->path, "Hdf5Writer", overwrite);
+  // 1.10 file format, which SWMR writing needs (see begin() and write_frame()).
+  impl_->file = h5::create_file(impl_->path, "Hdf5Writer", overwrite, H5F_LIBVER_V110, H5F_LIBVER_V110);
 }
 
 Hdf5Writer::~Hdf5Writer() {
@@ -272,7 +272,12 @@ void Hdf5Writer::begin(const WorldModel& model, const WorldState& state) {
   im.n_bodies = static_cast<hsize_t>(model.n_bodies());
   (void)state;
   im.write_scene(model);
-  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the file");
+  // Every object and attribute of the file exists now; from here on only the frame datasets
+  // grow. SWMR writing (which flushes the file first) orders each later flush so that the file
+  // on disk is always consistent: metadata is written only after the metadata and raw data it
+  // points to (flush dependencies), and the 1.10 format indexes the chunks of a dataset with one
+  // unlimited axis by an extensible array, which only appends (no B-tree node splits).
+  im.check(H5Fstart_swmr_write(im.file.get()), "starting SWMR writing");
   im.state = Impl::State::begun;
 }
 
@@ -286,13 +291,11 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
                              std::to_string(im.n_bodies) + " at begin() to " + std::to_string(model.n_bodies()) +
                              "; a trajectory file holds a fixed set of bodies");
   // Crash consistency: /time is the commit point. Phase 1 extends and writes the body datasets
-  // and /step and flushes them (raw data, chunk indexes, object headers, superblock), so that
-  // every byte of the frame is handed to the operating system; only then does phase 2 extend
-  // /time and flush again. Until phase 2 has written /time's new extent, /time is one frame
-  // short, and its new extent never reaches the file before the frame's data (phase 2 touches
-  // only /time's own metadata). A reader that takes T from /time sees only complete frames.
-  // (Not covered: a kill during the phase-1 flush of a frame that splits a chunk-index B-tree
-  // node; see docs/file-format.md.)
+  // and /step and flushes each (H5Dflush under SWMR: raw data, then the chunk index, then the
+  // object header with the new extent), so that every byte of the frame is handed to the
+  // operating system; only then does phase 2 extend /time and flush it. Until phase 2 has
+  // written /time's new extent, /time is one frame short, and its new extent never reaches the
+  // file before the frame's data. A reader that takes T from /time sees only complete frames.
   const double* none = nullptr;
   auto packed = [&](const auto& v) { return v.empty() ? none : v.front().data(); };
   im.append_series(im.position, packed(state.position), "/body/position");
@@ -301,10 +304,12 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
   const std::int64_t step = state.steps;
   im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
-  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing the frame's data");
+  for (const Handle* d : {&im.position.dataset, &im.orientation.dataset, &im.velocity.dataset,
+                          &im.angular_velocity.dataset, &im.step})
+    im.check(H5Dflush(d->get()), "flushing the frame's data");
   const double t = state.time;
   im.append(im.time.get(), {}, H5T_NATIVE_DOUBLE, &t, "/time");
-  im.check(H5Fflush(im.file.get(), H5F_SCOPE_LOCAL), "flushing /time");
+  im.check(H5Dflush(im.time.get()), "flushing /time");
   ++im.n_frames;
 }
 

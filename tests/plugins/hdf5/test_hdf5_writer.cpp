@@ -2,6 +2,7 @@
 // exactly with the world's state at the frame times.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
@@ -276,10 +277,25 @@ TEST_F(Hdf5WriterTest, WritesSceneAndFramesExactly) {
   ASSERT_GE(frames.size(), 5u);
   w.close_writers();
 
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);  // a closed file: no flags
   ASSERT_GE(f, 0);
   const hsize_t n = w.n_bodies();
   expect_frames(f, frames, n);
+
+  // The 1.10 file format (superblock version 3, for SWMR writing); the frame datasets' chunks are
+  // indexed by extensible arrays (append-only, no B-tree node splits).
+  H5F_info2_t info;
+  ASSERT_GE(H5Fget_info2(f, &info), 0);
+  EXPECT_EQ(info.super.version, 3u);
+  for (const char* name : {"/time", "/step", "/body/position", "/body/orientation", "/body/velocity",
+                           "/body/angular_velocity"}) {
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    H5D_chunk_index_t index;
+    ASSERT_GE(H5Dget_chunk_index_type(d, &index), 0) << name;
+    EXPECT_EQ(index, H5D_CHUNK_IDX_EARRAY) << name;
+    H5Dclose(d);
+  }
 
   // Root attributes.
   EXPECT_EQ(attr_string(f, "/", "format"), "clumpdem-trajectory");
@@ -558,8 +574,15 @@ TEST_F(Hdf5WriterTest, DestructorClosesTheFile) {
   H5Fclose(f);
 }
 
-// A run that stops without closing the file (crash, kill): the file opens with default
-// properties and holds every frame written before the stop.
+// A file whose writer died (crash, kill) keeps its superblock's "open for SWMR writing" flags:
+// a plain read-only open is refused (HDF5: "file is already open for write"); an open for SWMR
+// reading works (docs/file-format.md).
+hid_t open_killed(const std::string& path) {
+  return H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+}
+
+// A run that stops without closing the file (crash, kill): the file is refused by a plain
+// read-only open, opens for SWMR reading and holds every frame written before the stop.
 enum class Stop { exit, kill, abort };
 
 void early_stop(const std::string& path, Stop how) {
@@ -601,8 +624,12 @@ void early_stop(const std::string& path, Stop how) {
   } else {
     ASSERT_TRUE(WIFSIGNALED(status)) << status;
   }
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  ASSERT_GE(f, 0) << "a file that was never closed does not open";
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t plain = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_LT(plain, 0) << "a file that was never closed opens without SWMR";
+  if (plain >= 0) H5Fclose(plain);
+  const hid_t f = open_killed(path);
+  ASSERT_GE(f, 0) << "a file that was never closed does not open for SWMR reading";
   expect_frames(f, frames, 4);
   EXPECT_GE(H5Fclose(f), 0);
 }
@@ -613,7 +640,7 @@ TEST_F(Hdf5WriterTest, AbortLeavesReadableFile) { early_stop(file("abort.h5"), S
 
 // The checks of SigkillAtRandomMomentsLeavesCompleteFrames on one killed file; `frames` = T.
 void check_killed_file(const std::string& path, int run, int kBodies, hsize_t& frames) {
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t f = open_killed(path);
   ASSERT_GE(f, 0) << "run " << run << ": the killed file does not open";
   const Array time = read_doubles(f, "/time");
   ASSERT_EQ(time.dims.size(), 1u);
@@ -667,11 +694,6 @@ void check_killed_file(const std::string& path, int run, int kBodies, hsize_t& f
   H5Fclose(f);
 }
 
-// Crash consistency under SIGKILL at random moments: a child records 3,000 bodies with a frame
-// every step and is killed after a random delay; every frame up to /time's length must be there
-// and complete (step numbers in order, positions and velocities finite, unit quaternions: a frame
-// whose chunk was never written reads as HDF5's fill value 0). CLUMPDEM_KILL_RUNS sets the number
-// of kills (default 100); CLUMPDEM_KILL_KEEP=dir keeps a failing file there.
 // A lattice of n balls 1 cm apart, falling without contacts.
 std::unique_ptr<World> lattice(int n, const Material& glass, const TemplatePtr& ball) {
   auto world = std::make_unique<World>(Vec3(0.0, 0.0, -9.81));
@@ -685,13 +707,17 @@ std::unique_ptr<World> lattice(int n, const Material& glass, const TemplatePtr& 
 
 // Every crash point of a frame, exhaustively: a child records frames 0 .. F-1, then is killed
 // right after the k-th write (pwrite) of frame F, for k = 1, 2, ... until frame F completes.
-// Each file must hold F or F + 1 complete frames. F = CLUMPDEM_CRASH_FRAME (default 10 and 40).
+// Each file must hold F or F + 1 complete frames. F = CLUMPDEM_CRASH_FRAME; by default 10; 64
+// and 121, where the 1.8 format's v1 B-tree chunk indexes split a node (3,000 bodies, a chunk
+// per frame: a kill during that flush left earlier frames unreadable); and 4, 20, 84 and 244,
+// where the extensible arrays of the 1.10 format allocate a new data block (24 writes instead
+// of 20) or, at 244, a super block (28 writes).
 TEST_F(Hdf5WriterTest, KillAfterEveryWriteOfAFrame) {
   constexpr int kBodies = 3000;
   const Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
   const TemplatePtr ball = Template::sphere(0.004, glass);
   const std::unique_ptr<World> world = lattice(kBodies, glass, ball);
-  std::vector<int> crash_frames{10, 40};
+  std::vector<int> crash_frames{4, 10, 20, 64, 84, 121, 244};
   if (const char* env = std::getenv("CLUMPDEM_CRASH_FRAME")) crash_frames = {std::max(2, std::atoi(env))};
   for (const int frame : crash_frames) {
     long writes_in_frame = 0;
@@ -736,44 +762,52 @@ TEST_F(Hdf5WriterTest, KillAfterEveryWriteOfAFrame) {
   }
 }
 
+// Crash consistency under SIGKILL at random moments: a child records 3,000 bodies with a frame
+// every step and is killed at a random moment; every frame up to /time's length must be there
+// and complete (step numbers in order, positions and velocities finite, unit quaternions: a frame
+// whose chunk was never written reads as HDF5's fill value 0). The moment: once the child has
+// recorded a random number of frames (0 to kFrames, which crosses the former B-tree split points
+// and the extensible arrays' block allocations, see KillAfterEveryWriteOfAFrame), a random
+// delay of up to about two frames' time, so that kills land anywhere inside a frame however
+// loaded the machine is. CLUMPDEM_KILL_RUNS sets the number of kills (default 40);
+// CLUMPDEM_KILL_KEEP=dir keeps a failing file there.
 TEST_F(Hdf5WriterTest, SigkillAtRandomMomentsLeavesCompleteFrames) {
   constexpr int kBodies = 3000;
-  // The child records kFrames frames, then waits; it is killed within 40 ms of its first frame
-  // (about the time of 60 frames here). kFrames < 65: the chunk indexes (v1 B-trees of 64
-  // entries per node) never split; see docs/file-format.md for longer files.
-  constexpr int kFrames = 60;
-  constexpr int kMaxDelayUs = 40000;
-  int runs = 100;
+  constexpr int kFrames = 300;
+  int runs = 40;
   if (const char* env = std::getenv("CLUMPDEM_KILL_RUNS")) runs = std::max(1, std::atoi(env));
   const Material glass = Material::make(1e7, 0.3, 2500.0, "glass");
   const TemplatePtr ball = Template::sphere(0.004, glass);
   const std::unique_ptr<World> owner = lattice(kBodies, glass, ball);
   World& world = *owner;
+  // The child's frame count, shared with the parent.
+  void* shared = ::mmap(nullptr, sizeof(long), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(shared, MAP_FAILED);
+  volatile long* recorded = static_cast<volatile long*>(shared);
   std::mt19937 rng(12345);
-  std::uniform_int_distribution<int> delay_us(0, kMaxDelayUs);
+  std::uniform_int_distribution<int> target_frames(1, kFrames);
+  std::uniform_int_distribution<int> delay_us(0, 1000);
   int min_frames = 1 << 30, max_frames = 0;
   for (int run = 0; run < runs; ++run) {
     const std::string path = file("kill" + std::to_string(run) + ".h5");
-    int ready[2];
-    ASSERT_EQ(::pipe(ready), 0);
+    const long target = target_frames(rng);
+    const int delay = delay_us(rng);
+    *recorded = -1;
     std::fflush(nullptr);
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      ::close(ready[0]);
       world.add_writer(std::make_shared<Hdf5Writer>(path), world.dt());
-      world.step(1);  // begin() and the first frames
-      const char byte = 1;
-      if (::write(ready[1], &byte, 1) != 1) ::_exit(2);
-      world.step(kFrames - 2);  // (step(1) wrote frames 0 and 1)
-      ::pause();                // until killed
+      *recorded = 0;
+      for (long f = 0; f < kFrames; f += (f == 0 ? 2 : 1)) {
+        world.step(1);                  // the first step writes frames 0 and 1
+        *recorded = f + (f == 0 ? 2 : 1);
+      }
+      ::pause();  // until killed
       ::_exit(3);
     }
-    ::close(ready[1]);
-    char byte = 0;
-    ASSERT_EQ(::read(ready[0], &byte, 1), 1) << "the child failed before recording";
-    ::close(ready[0]);
-    ::usleep(static_cast<useconds_t>(delay_us(rng)));
+    while (*recorded < target) ::usleep(50);
+    ::usleep(static_cast<useconds_t>(delay));
     ::kill(pid, SIGKILL);
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -782,14 +816,18 @@ TEST_F(Hdf5WriterTest, SigkillAtRandomMomentsLeavesCompleteFrames) {
     hsize_t frames = 0;
     check_killed_file(path, run, kBodies, frames);
     if (HasFatalFailure()) {
+      ADD_FAILURE() << "run " << run << ": killed " << delay << " us after frame " << target;
       if (const char* keep = std::getenv("CLUMPDEM_KILL_KEEP"))
         fs::copy_file(path, fs::path(keep) / fs::path(path).filename());
-      return;
+      break;
     }
+    EXPECT_GE(frames, static_cast<hsize_t>(target)) << "run " << run;
     min_frames = std::min<int>(min_frames, static_cast<int>(frames));
     max_frames = std::max<int>(max_frames, static_cast<int>(frames));
     fs::remove(path);
   }
+  ::munmap(shared, sizeof(long));
+  EXPECT_GT(max_frames, 244) << "the kills did not cross the later block allocations";
   std::printf("%d kills; frames per killed file: %d to %d\n", runs, min_frames, max_frames);
 }
 
