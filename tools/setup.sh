@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-APT_PACKAGES=(cmake g++ make pkg-config libbullet-dev libeigen3-dev libhdf5-dev libode-dev libgtest-dev libgmock-dev)
+APT_PACKAGES=(cmake g++ make pkg-config libbullet-dev libeigen3-dev libhdf5-dev libode-dev libgtest-dev libgmock-dev hdf5-tools)
 PYTHON=${PYTHON:-python3}
 
 # Debian packages: install only the missing ones (apt-get update first, once).

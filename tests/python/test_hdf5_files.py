@@ -1,9 +1,13 @@
 """HDF5 files from Python: record() refuses an existing file, NUL bytes in paths are refused,
-crafted template files give ValueError, and version-1 templates are refused with the converter
+a killed recording opens for SWMR reading (and plainly after h5clear), crafted template files
+give ValueError, and version-1 templates are refused with the converter
 tools/upgrade_template.py, which turns them into loadable version-2 files."""
 import os
+import shutil
+import signal
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -56,6 +60,113 @@ def test_nul_bytes_in_paths_are_refused(rock, grain, tmp_path):
     with pytest.raises(ValueError, match="NUL byte"):
         cd.Template.load(bad)
     assert not (tmp_path / "a").exists()
+
+
+KILLED_RECORDING = """
+import os, signal, sys
+import clumpdem as cd
+m = cd.Material(young_modulus=1e7, poisson_ratio=0.25, density=2650.0, name="rock")
+w = cd.World()
+w.set_interaction(m, m, restitution=0.5)
+for i in range(50):
+    w.add_body(cd.Template.sphere(radius=1e-3, material=m), position=(0.003 * i, 0, 0.01))
+w.dt = 1e-5
+w.record(sys.argv[1], every=1e-5)
+w.step(99)  # frames 0 .. 99
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_killed_recording_opens_for_swmr_reading(tmp_path):
+    """A recording whose process died keeps HDF5's "open for writing" flags: a plain open is
+    refused, swmr=True opens it with every frame; `h5clear -s --increment=0` makes it a plain
+    file, while `h5clear -s` alone cuts the file to the end recorded when the run began."""
+    p = tmp_path / "killed.h5"
+    r = subprocess.run([sys.executable, "-c", KILLED_RECORDING, str(p)], capture_output=True, text=True)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    with pytest.raises(OSError, match="h5clear"):
+        h5py.File(p, "r")
+
+    def frames(f):
+        T = f["time"].shape[0]
+        assert np.array_equal(f["step"][:T], np.arange(T))
+        x = f["body/position"][:T]
+        assert np.all(np.diff(x[:, :, 2], axis=0) < 0)  # falling, every frame written
+        return T, x
+
+    with h5py.File(p, "r", swmr=True) as f:
+        T, x = frames(f)
+    assert T == 100
+    if shutil.which("h5clear") is None:
+        pytest.skip("h5clear (Debian package hdf5-tools) is not installed")
+    fixed = tmp_path / "fixed.h5"
+    shutil.copy(p, fixed)
+    subprocess.run(["h5clear", "-s", "--increment=0", str(fixed)], check=True)
+    with h5py.File(fixed, "r") as f:
+        T2, x2 = frames(f)
+    assert T2 == T and np.array_equal(x2, x)
+    cut = tmp_path / "cut.h5"
+    shutil.copy(p, cut)
+    subprocess.run(["h5clear", "-s", str(cut)], check=True)
+    assert cut.stat().st_size < p.stat().st_size / 10
+
+
+LIVE_RECORDING = """
+import sys, time
+import clumpdem as cd
+m = cd.Material(young_modulus=1e7, poisson_ratio=0.25, density=2650.0, name="rock")
+w = cd.World()
+w.set_interaction(m, m, restitution=0.5)
+for i in range(50):
+    w.add_body(cd.Template.sphere(radius=1e-3, material=m), position=(0.003 * i, 0, 0.01))
+w.dt = 1e-5
+w.record(sys.argv[1], every=1e-5)
+w.step(1)
+print("recording", flush=True)
+for k in range(1000):
+    w.step(1)
+    time.sleep(0.002)
+w.close()
+"""
+
+
+def test_a_running_recording_reads_with_swmr(tmp_path):
+    """While the run goes on, swmr=True opens the file (a plain open is refused) and refresh()
+    shows new complete frames."""
+    p = tmp_path / "live.h5"
+    proc = subprocess.Popen([sys.executable, "-c", LIVE_RECORDING, str(p)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == "recording\n"
+        with pytest.raises(OSError, match="already open for write"):
+            h5py.File(p, "r")
+        seen = []
+        with h5py.File(p, "r", swmr=True) as f:
+            for _ in range(5):
+                f["time"].refresh()
+                T = f["time"].shape[0]
+                f["step"].refresh()
+                f["body/position"].refresh()
+                assert np.array_equal(f["step"][:T], np.arange(T))
+                z = f["body/position"][:T, :, 2]
+                assert np.all(np.diff(z, axis=0) < 0)  # every frame written
+                seen.append(T)
+                time.sleep(0.1)
+        assert seen[-1] > seen[0] >= 2
+    finally:
+        assert proc.wait(timeout=60) == 0
+    with h5py.File(p, "r") as f:
+        assert f["time"].shape == (1002,)
+
+
+def test_closed_recording_opens_plainly(rock, tmp_path):
+    p = tmp_path / "run.h5"
+    w = small_world(rock)
+    w.record(str(p), every=1e-3)
+    w.step(3)
+    w.close()
+    with h5py.File(p, "r") as f:  # no swmr, no locking flag
+        assert f.attrs["format"] == "clumpdem-trajectory" and f["time"].shape == (1,)
+        assert f.id.get_create_plist().get_version()[0] == 3  # superblock version 3 (1.10 format)
 
 
 def test_strings_are_fixed_length(grain, tmp_path):

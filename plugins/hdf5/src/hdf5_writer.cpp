@@ -304,8 +304,8 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
   const std::int64_t step = state.steps;
   im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
-  for (const Handle* d : {&im.position.dataset, &im.orientation.dataset, &im.velocity.dataset,
-                          &im.angular_velocity.dataset, &im.step})
+  for (const Handle* d :
+       {&im.position.dataset, &im.orientation.dataset, &im.velocity.dataset, &im.angular_velocity.dataset, &im.step})
     im.check(H5Dflush(d->get()), "flushing the frame's data");
   const double t = state.time;
   im.append(im.time.get(), {}, H5T_NATIVE_DOUBLE, &t, "/time");

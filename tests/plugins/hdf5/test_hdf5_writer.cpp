@@ -287,8 +287,8 @@ TEST_F(Hdf5WriterTest, WritesSceneAndFramesExactly) {
   H5F_info2_t info;
   ASSERT_GE(H5Fget_info2(f, &info), 0);
   EXPECT_EQ(info.super.version, 3u);
-  for (const char* name : {"/time", "/step", "/body/position", "/body/orientation", "/body/velocity",
-                           "/body/angular_velocity"}) {
+  for (const char* name :
+       {"/time", "/step", "/body/position", "/body/orientation", "/body/velocity", "/body/angular_velocity"}) {
     const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
     ASSERT_GE(d, 0) << name;
     H5D_chunk_index_t index;
@@ -800,7 +800,7 @@ TEST_F(Hdf5WriterTest, SigkillAtRandomMomentsLeavesCompleteFrames) {
       world.add_writer(std::make_shared<Hdf5Writer>(path), world.dt());
       *recorded = 0;
       for (long f = 0; f < kFrames; f += (f == 0 ? 2 : 1)) {
-        world.step(1);                  // the first step writes frames 0 and 1
+        world.step(1);  // the first step writes frames 0 and 1
         *recorded = f + (f == 0 ? 2 : 1);
       }
       ::pause();  // until killed
