@@ -214,7 +214,7 @@ def test_recording_flushed_when_the_guard_stops_the_run(glass, floor, tmp_path):
     with pytest.warns(RuntimeWarning), pytest.raises(RuntimeError, match="non-finite force"):
         w.run(1.0, progress=False)
     # The world (and its writer) is still open: the frames so far are in the file.
-    with h5py.File(path, "r", locking=False) as f:
+    with h5py.File(path, "r", swmr=True, locking=False) as f:  # the writer is still open
         t = f["time"][:]
         assert len(t) == w.step_count + 1 and np.isfinite(t).all()
         assert np.isfinite(f["body/position"][: len(t)]).all()
