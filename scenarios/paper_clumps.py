@@ -113,6 +113,9 @@ def build_world(template_a: cd.Template, template_b: cd.Template, *,
     bodies' input frames. body_pair_damping / filter_buried_contacts: the World flags (None:
     the engine's defaults, per-sphere damping and the filter on)."""
     world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
+    # The paper's contacts are soft (E = 1e5 Pa) by design: overlaps reach about 15 % of the
+    # radius, which the overlap warning (docs/method.md, run-time guards) would report.
+    world.warn_overlap = False
     if body_pair_damping is not None:
         world.body_pair_damping = body_pair_damping
     if filter_buried_contacts is not None:

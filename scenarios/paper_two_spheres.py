@@ -29,6 +29,9 @@ def build_world(friction: float = 0.5, restitution: float = 0.9, dt: float = 1e-
     soft = cd.Material(young_modulus=1e5, poisson_ratio=0.3, density=500.0, name="soft")
     steel = cd.Material(young_modulus=1e11, poisson_ratio=0.3, density=7800.0, name="steel")
     world = cd.World(gravity=(0, 0, -9.81), broadphase=broadphase)
+    # The paper's contacts are soft (E = 1e5 Pa) by design: overlaps reach about 15 % of the
+    # radius, which the overlap warning (docs/method.md, run-time guards) would report.
+    world.warn_overlap = False
     world.set_interaction(soft, soft, restitution=restitution, friction=friction)
     world.set_interaction(soft, steel, restitution=restitution, friction=friction)
     world.add_box(lower=(-2, -2, 0), upper=(2, 2, 4), material=steel)

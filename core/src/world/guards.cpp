@@ -278,6 +278,27 @@ std::string World::periodic_checks() {
   std::string halt;
   if (warn_overlap) {
     const double t = state_.time + dt();
+    // Once per pair (wall pairs keyed apart by the top bit): the pair, the overlap, and either
+    // a time step that keeps the overlap's growth per step under overlap_warning x r, when the
+    // step is the cause, or the note that the contact is soft for its load.
+    auto report = [&](std::uint64_t key, double overlap, double r, double approach, const std::string& who,
+                      const char* radius) {
+      if (!(overlap > overlap_warning * r)) return;
+      const auto it = std::lower_bound(overlap_warned_.begin(), overlap_warned_.end(), key);
+      if (it != overlap_warned_.end() && *it == key) return;
+      overlap_warned_.insert(it, key);
+      std::ostringstream os;
+      os.precision(4);
+      os << "overlap of " << who << " at t = " << t << " s is " << overlap / r << " x " << radius
+         << " (more than overlap_warning = " << overlap_warning << "); ";
+      const double step = overlap_warning * r / approach;
+      if (approach > 0.0 && step < dt())
+        os << "approach speed " << approach << " m/s: dt <= " << step << " s keeps the overlap's growth per step under that";
+      else
+        os << (approach > 0.0 ? "approaching" : "separating") << " at " << std::abs(approach) << " m/s, so the time step ("
+           << dt() << " s) is not the cause: the contact is soft for its load";
+      warn(os.str());
+    };
     for (std::size_t k = 0; k < state_.sphere_pairs.size(); ++k) {
       if (!state_.sphere_pairs.touching[k]) continue;
       const std::uint64_t key = state_.sphere_pairs.key[k];
@@ -286,54 +307,20 @@ std::string World::periodic_checks() {
       if (a == b) continue;
       const Vec3 d = state_.sphere_position[j] - state_.sphere_position[i];
       const double dist = d.norm();
-      const double r = std::min(model_.sphere_radius[i], model_.sphere_radius[j]);
-      const double overlap = model_.sphere_radius[i] + model_.sphere_radius[j] - dist;
-      if (!(overlap > overlap_warning * r)) continue;
-      const auto it = std::lower_bound(overlap_warned_.begin(), overlap_warned_.end(), key);
-      if (it != overlap_warned_.end() && *it == key) continue;
-      overlap_warned_.insert(it, key);
-      // Approach speed along the normal; a step that keeps the overlap's growth per step under
-      // overlap_warning x r.
       const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
-      const double approach = (state_.contact_velocity[a] - state_.contact_velocity[b]).dot(n);
-      std::ostringstream os;
-      os.precision(4);
-      os << "overlap of bodies " << a << " and " << b << " at t = " << t << " s is " << overlap / r
-         << " x the smaller radius (more than overlap_warning = " << overlap_warning << ")";
-      if (approach > 0.0)
-        os << "; approach speed " << approach << " m/s: dt <= " << overlap_warning * r / approach
-           << " s keeps the overlap's growth per step under that";
-      else
-        os << " (separating: the contact is soft for its load)";
-      warn(os.str());
+      report(key, model_.sphere_radius[i] + model_.sphere_radius[j] - dist,
+             std::min(model_.sphere_radius[i], model_.sphere_radius[j]),
+             (state_.contact_velocity[a] - state_.contact_velocity[b]).dot(n),
+             "bodies " + std::to_string(a) + " and " + std::to_string(b), "the smaller radius");
     }
-  }
-  if (warn_overlap) {
-    const double t = state_.time + dt();
     for (std::size_t k = 0; k < state_.wall_pairs.size(); ++k) {
       if (!state_.wall_pairs.touching[k]) continue;
       const std::uint64_t key = state_.wall_pairs.key[k];
       const int s = key_first(key), wi = key_second(key), a = model_.sphere_body[s];
       const Wall& w = model_.walls[wi];
-      const double r = model_.sphere_radius[s];
-      const double overlap = r - (state_.sphere_position[s] - w.point).dot(w.normal);
-      // Wall pairs are keyed apart from sphere pairs in the warned set (the top bit).
-      const std::uint64_t tagged = key | 0x8000000000000000ull;
-      if (!(overlap > overlap_warning * r)) continue;
-      const auto it = std::lower_bound(overlap_warned_.begin(), overlap_warned_.end(), tagged);
-      if (it != overlap_warned_.end() && *it == tagged) continue;
-      overlap_warned_.insert(it, tagged);
-      const double approach = -state_.contact_velocity[a].dot(w.normal);
-      std::ostringstream os;
-      os.precision(4);
-      os << "overlap of body " << a << " and wall " << wi << " at t = " << t << " s is " << overlap / r
-         << " x the radius (more than overlap_warning = " << overlap_warning << ")";
-      if (approach > 0.0)
-        os << "; approach speed " << approach << " m/s: dt <= " << overlap_warning * r / approach
-           << " s keeps the overlap's growth per step under that";
-      else
-        os << " (separating: the contact is soft for its load)";
-      warn(os.str());
+      report(key | 0x8000000000000000ull, model_.sphere_radius[s] - (state_.sphere_position[s] - w.point).dot(w.normal),
+             model_.sphere_radius[s], -state_.contact_velocity[a].dot(w.normal),
+             "body " + std::to_string(a) + " and wall " + std::to_string(wi), "the radius");
     }
   }
   if (domain_set_) {
