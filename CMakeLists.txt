@@ -21,6 +21,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 # No -ffast-math anywhere: results must be bit-for-bit reproducible.
+include(cmake/sanitizers.cmake)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -44,6 +45,8 @@ endif()
 if(CLUMPDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(CLUMPDEM_FUZZ)
+  add_subdirectory(tests/fuzz)
   # The C++ sources are formatted with the root .clang-format (tools/format.sh); checked where
   # clang-format is installed (Debian's clang-format; not needed to build or test otherwise).
   find_program(CLUMPDEM_CLANG_FORMAT NAMES clang-format clang-format-14)

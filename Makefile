@@ -6,7 +6,7 @@ BUILD   := build
 JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
 SITE     = $(shell $(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
 
-.PHONY: all setup build demo test test-cpp test-python benchmark clean
+.PHONY: all setup build demo test test-cpp test-python benchmark sanitize fuzz fuzz-corpus ci clean
 all: build
 
 setup:
@@ -30,5 +30,24 @@ test: build
 benchmark: build
 	$(PY) scenarios/benchmarks/settle_spheres.py
 
+# The test suites under ASan+UBSan (gcc; CTest and pytest) and ThreadSanitizer (clang, libomp,
+# Archer; CTest), in build-asan/ and build-tsan/ (tools/sanitize.sh, docs/robustness.md).
+sanitize: build
+	@tools/setup.sh --sanitize
+	JOBS=$(JOBS) tools/sanitize.sh
+
+# Each fuzz harness (tests/fuzz) for FUZZ_SECONDS (default 60) under libFuzzer, clang, ASan+UBSan
+# (build-fuzz/), then the Python readers; new findings go to tests/fuzz/regressions/.
+fuzz: build
+	@tools/setup.sh --fuzz
+	JOBS=$(JOBS) tools/fuzz.sh
+
+# Rewrites the seed corpus tests/fuzz/corpus/ (the template seeds need the built package).
+fuzz-corpus: build
+	$(PY) tools/make_fuzz_corpus.py
+
+# What CI runs (.ci/run): every test, then every test again under the sanitizers.
+ci: test sanitize
+
 clean:
-	rm -rf $(BUILD) bindings/python/clumpdem/_*.so bindings/python/clumpdem/libclumpdem_core.so
+	rm -rf $(BUILD) build-asan build-tsan build-fuzz bindings/python/clumpdem/_*.so bindings/python/clumpdem/libclumpdem_core.so

@@ -5,6 +5,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(cmake g++ make pkg-config libbullet-dev libeigen3-dev libhdf5-dev libode-dev libgtest-dev libgmock-dev)
+# Only for `make sanitize` (--sanitize: ThreadSanitizer with clang's libomp and Archer; gcc's
+# ASan/UBSan come with g++) and `make fuzz` (--fuzz: libFuzzer); llvm for llvm-symbolizer.
+for arg in "$@"; do
+  case $arg in
+  --sanitize) APT_PACKAGES+=(clang-14 libomp-14-dev libclang-rt-14-dev llvm-14) ;;
+  --fuzz) APT_PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14) ;;
+  *) echo "setup: unknown option $arg (--sanitize, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 PYTHON=${PYTHON:-python3}
 
 # Debian packages: install only the missing ones (apt-get update first, once).

@@ -72,6 +72,9 @@ if(SKBUILD)
   install(TARGETS ${_modules} clumpdem_core_shared LIBRARY DESTINATION clumpdem COMPONENT python)
 else()
   # Development build: the modules land beside the package sources, which .venv sees via a .pth file.
+  # An instrumented build (make sanitize) puts them elsewhere, beside a copy of the sources.
+  set(CLUMPDEM_PYTHON_OUTPUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/clumpdem" CACHE PATH
+      "Where the development build puts the compiled modules (a directory named clumpdem)")
   set_target_properties(${_modules} clumpdem_core_shared PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/clumpdem")
+    LIBRARY_OUTPUT_DIRECTORY "${CLUMPDEM_PYTHON_OUTPUT_DIR}")
 endif()

@@ -1,5 +1,7 @@
 # Installs the build tree into a scratch prefix and builds examples/cpp against it as an
-# outside project (find_package(clumpdem)), then runs it. Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR.
+# outside project (find_package(clumpdem)), then runs it. Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR;
+# CXX_COMPILER and SANITIZER_FLAGS (space-separated, may be empty): the consumer is built as the tree was,
+# so that an instrumented (make sanitize) installation links.
 file(REMOVE_RECURSE "${WORK_DIR}")
 function(run)
   execute_process(COMMAND ${ARGV} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -10,7 +12,8 @@ function(run)
 endfunction()
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/cpp" -B "${WORK_DIR}/build"
-    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+    "-DCMAKE_CXX_FLAGS=${SANITIZER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZER_FLAGS}")
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/bounce" "${WORK_DIR}/bounce.h5")
 if(NOT EXISTS "${WORK_DIR}/bounce.h5")

@@ -41,7 +41,9 @@ std::pair<double, std::string> World::stability_bound_and_reason(bool explain) c
       os << "0.2 x the Rayleigh time " << tr << " s of the smallest sphere (radius " << tm.min_radius()
          << " m, material '" << m.name << "')";
     });
-    for (const auto& [key, it] : model_.interactions) {
+    for (const auto& entry : model_.interactions) {
+      const auto& key = entry.first;  // not a structured binding: clang 14 cannot capture one (C++20)
+      const auto& it = entry.second;
       if (key.first != model_.template_material[t] && key.second != model_.template_material[t]) continue;
       if (it.normal_model == NormalModel::hooke && it.normal_stiffness > 0.0) {
         const double tc = M_PI * std::sqrt(0.5 * tm.mass() / it.normal_stiffness);

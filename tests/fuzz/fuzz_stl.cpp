@@ -1,0 +1,6 @@
+// Fuzz harness: STL files (ASCII and binary) through TriangleMesh::read.
+#include "fuzz_mesh.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return clumpdem::fuzz::mesh_input("stl", data, size, ".stl");
+}
