@@ -60,10 +60,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILE
   target_compile_definitions(clumpdem_core PRIVATE CLUMPDEM_VECTOR_KERNELS)
   set_source_files_properties(src/sphere_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
   # No -mno-fma for clang: in LLVM, AVX-512F implies FMA, and -mno-fma after -mavx512f turns
-  # AVX-512F off again; -ffp-contract=off alone keeps clang from fusing (the kernels use no
-  # FMA intrinsics).
-  set_source_files_properties(src/sphere_kernels_avx512.cpp PROPERTIES
-    COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;$<$<CXX_COMPILER_ID:GNU>:-mno-fma>;-ffp-contract=off")
+  # AVX-512F off again. There -ffp-contract=off keeps the compiler from fusing, and -U__FMA__
+  # keeps headers (Eigen's packet math) from choosing FMA intrinsics, as -mno-fma does for gcc.
+  set_source_files_properties(src/sphere_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512vl;-mavx512dq;$<IF:$<CXX_COMPILER_ID:GNU>,-mno-fma,-U__FMA__>;-ffp-contract=off")
 else()
   set_source_files_properties(src/sphere_kernels_avx2.cpp src/sphere_kernels_avx512.cpp PROPERTIES HEADER_FILE_ONLY ON)
 endif()

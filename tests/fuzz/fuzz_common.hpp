@@ -23,9 +23,9 @@ class TempFile {
  public:
   TempFile(const std::uint8_t* data, std::size_t size, const std::string& extension) {
     std::error_code ec;
-    const std::filesystem::path dir =
-        std::filesystem::is_directory("/dev/shm", ec) ? std::filesystem::path("/dev/shm")
-                                                      : std::filesystem::temp_directory_path();
+    const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm", ec)
+                                          ? std::filesystem::path("/dev/shm")
+                                          : std::filesystem::temp_directory_path();
     path_ = (dir / ("clumpdem-fuzz-" + std::to_string(::getpid()) + extension)).string();
     std::ofstream f(path_, std::ios::binary | std::ios::trunc);
     if (size > 0) f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

@@ -1,6 +1,6 @@
-// The mesh harnesses (STL, OBJ): read the file as Template.from_mesh does, then take it
-// through what from_mesh does with it before sphere placement (closedness check,
-// voxelisation at a small dim, exact mass properties, surface samples).
+// The mesh harnesses (STL, OBJ): the whole path of Template.from_mesh (read, closedness
+// check, voxelisation, exact mass properties, surface samples, sphere placement), at a small
+// dim (8; from_mesh's default is 16) and mass accuracy (3) so that an execution stays short.
 #pragma once
 
 #include "clumpdem/mesh.hpp"
@@ -13,8 +13,11 @@ inline int mesh_input(const char* reader, const std::uint8_t* data, std::size_t 
   TempFile file(data, size, extension);
   return run(reader, [&] {
     const TriangleMesh mesh = TriangleMesh::read(file.path());
-    const SolidSource solid = solid_from_mesh(mesh, 8, file.path());
-    if (solid.grid.count() == 0) std::abort();  // from_mesh promises a non-empty solid or an error
+    BuildOptions options;
+    options.mass_accuracy = 3;  // the union's integration, coarse: the inputs are under test, not it
+    const TemplatePtr t =
+        build_template(solid_from_mesh(mesh, 8, file.path()), Material::make(1e7, 0.3, 2500.0, "fuzz"), options);
+    if (!t || t->n_spheres() == 0) std::abort();  // a template or an error, never an empty one
   });
 }
 

@@ -1,5 +1,6 @@
 // Fuzz harness: voxel grids from bytes into the path of Template.from_voxels
-// (VoxelGrid::make, solid_from_voxels, build_template). Input layout:
+// (VoxelGrid::make, solid_from_voxels, build_template at mass accuracy 3, so that an
+// execution stays short). Input layout:
 //   byte 0..2  nx, ny, nz: each byte % 17 (0 is tried too: the grid must refuse it)
 //   byte 3     flags: bit 0 set: bytes 4..11 are the voxel size as a raw double (NaN, inf,
 //              negative, ...), else the voxel size is 1 mm * (1 + (flags >> 2));
@@ -27,6 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   return fuzz::run("voxels", [&] {
     const VoxelGrid grid = VoxelGrid::make(nx, ny, nz, voxel_size, Vec3::Zero(), std::move(occupied));
     BuildOptions options;
+    options.mass_accuracy = 3;  // the union's integration, coarse: the inputs are under test, not it
     options.placement.algorithm =
         (flags & 2) ? PlacementOptions::Algorithm::surface : PlacementOptions::Algorithm::medial;
     const TemplatePtr t = build_template(solid_from_voxels(grid), Material::make(1e7, 0.3, 2500.0, "fuzz"), options);
