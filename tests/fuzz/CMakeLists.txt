@@ -15,6 +15,18 @@ set(_known ${CMAKE_CURRENT_SOURCE_DIR}/known_failures.txt)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_known})
 file(STRINGS ${_known} _known_lines REGEX "^[a-z_0-9]+/[^ #]+")
 
+# The numeric kernels behind build_template (sphere placement, union integration, the quality
+# report) keep libFuzzer's edge coverage but not its comparison tracing, which took 57 % of the
+# time of a voxel-harness execution (perf); the readers and checks keep both.
+if(CLUMPDEM_FUZZ)
+  set(_numeric "")
+  foreach(f template_builder union_mass placement_common placement_medial placement_surface)
+    list(APPEND _numeric ${PROJECT_SOURCE_DIR}/core/src/templates/${f}.cpp)
+  endforeach()
+  set_source_files_properties(${_numeric} DIRECTORY ${PROJECT_SOURCE_DIR}/core
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+endif()
+
 foreach(reader ${CLUMPDEM_FUZZ_READERS})
   set(target fuzz_${reader})
   if(CLUMPDEM_FUZZ)

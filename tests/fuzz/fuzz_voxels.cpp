@@ -1,7 +1,8 @@
 // Fuzz harness: voxel grids from bytes into the path of Template.from_voxels
 // (VoxelGrid::make, solid_from_voxels, build_template at mass accuracy 3, so that an
 // execution stays short). Input layout:
-//   byte 0..2  nx, ny, nz: each byte % 17 (0 is tried too: the grid must refuse it)
+//   byte 0..2  nx, ny, nz: each byte % 9 (0 is tried too: the grid must refuse it); at most 8,
+//              as the quality report's surface figures take most of the time (88 % at 16^3)
 //   byte 3     flags: bit 0 set: bytes 4..11 are the voxel size as a raw double (NaN, inf,
 //              negative, ...), else the voxel size is 1 mm * (1 + (flags >> 2));
 //              bit 1: the surface algorithm instead of the medial one
@@ -15,7 +16,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace clumpdem;
   if (size < 4) return 0;
-  const int nx = data[0] % 17, ny = data[1] % 17, nz = data[2] % 17;
+  const int nx = data[0] % 9, ny = data[1] % 9, nz = data[2] % 9;
   const std::uint8_t flags = data[3];
   std::size_t at = 4;
   double voxel_size = 1e-3 * (1 + (flags >> 2));
