@@ -5,7 +5,8 @@
 //              as the quality report's surface figures take most of the time (88 % at 16^3)
 //   byte 3     flags: bit 0 set: bytes 4..11 are the voxel size as a raw double (NaN, inf,
 //              negative, ...), else the voxel size is 1 mm * (1 + (flags >> 2));
-//              bit 1: the surface algorithm instead of the medial one
+//              bit 1: the surface algorithm instead of the medial one; bit 2: no cap on
+//              the number of spheres (else at most 8, which keeps the quality report short)
 //   the rest   one byte per voxel in C order, nonzero = occupied (missing bytes: empty)
 #include <cstring>
 #include <vector>
@@ -30,6 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const VoxelGrid grid = VoxelGrid::make(nx, ny, nz, voxel_size, Vec3::Zero(), std::move(occupied));
     BuildOptions options;
     options.mass_accuracy = 3;  // the union's integration, coarse: the inputs are under test, not it
+    options.placement.max_spheres = (flags & 4) ? 0 : 8;  // few spheres (a short report) unless asked
     options.placement.algorithm =
         (flags & 2) ? PlacementOptions::Algorithm::surface : PlacementOptions::Algorithm::medial;
     const TemplatePtr t = build_template(solid_from_voxels(grid), Material::make(1e7, 0.3, 2500.0, "fuzz"), options);
