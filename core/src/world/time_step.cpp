@@ -76,7 +76,9 @@ std::pair<double, std::string> World::stability_bound_and_reason(bool explain, d
     const double r_min = tm.min_radius();
     const double e_wall = m.young_modulus / (1.0 - m.poisson_ratio * m.poisson_ratio);
     const double w_hertz = std::sqrt(2.0 * e_wall * r_min * std::sqrt(0.1) / (0.5 * tm.mass()));
-    for (const auto& [key, it] : model_.interactions) {
+    for (const auto& entry : model_.interactions) {
+      const auto& key = entry.first;  // not a structured binding: clang 14 cannot capture one (C++20)
+      const auto& it = entry.second;
       if (key.first != model_.template_material[t] && key.second != model_.template_material[t]) continue;
       const double zeta = std::max(it.damping_ratio, it.tangential_damping_ratio);
       if (zeta > 0.0) {
