@@ -30,7 +30,7 @@ for part in $PARTS; do
   asan)
     B=build-asan
     if [ ! -f $B/CMakeCache.txt ]; then
-      CC=gcc CXX=g++ cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLUMPDEM_SANITIZE=address,undefined \
+      CC=gcc CXX=g++ cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DCLUMPDEM_SANITIZE=address,undefined \
         -DCLUMPDEM_BUILD_BENCHMARKS=OFF -DPython_EXECUTABLE="$PY" \
         -DCLUMPDEM_PYTHON_OUTPUT_DIR="$ROOT/$B/python/clumpdem" >/dev/null
     fi
@@ -55,7 +55,7 @@ for part in $PARTS; do
   tsan)
     B=build-tsan
     if [ ! -f $B/CMakeCache.txt ]; then
-      CC=clang-$CLANG_VERSION CXX=clang++-$CLANG_VERSION cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      CC=clang-$CLANG_VERSION CXX=clang++-$CLANG_VERSION cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release \
         -DCLUMPDEM_SANITIZE=thread -DCLUMPDEM_BUILD_BENCHMARKS=OFF -DCLUMPDEM_BUILD_PYTHON=OFF \
         -DOpenMP_CXX_FLAGS=-fopenmp=libomp -DOpenMP_CXX_LIB_NAMES=omp \
         -DOpenMP_omp_LIBRARY=/usr/lib/llvm-$CLANG_VERSION/lib/libomp.so >/dev/null

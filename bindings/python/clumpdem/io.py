@@ -8,6 +8,7 @@ binary image); ``invert=True`` takes the dark phase instead.
 from __future__ import annotations
 
 import glob as _glob
+from io import BytesIO as _BytesIO
 import math
 import operator
 import os
@@ -15,7 +16,7 @@ import os
 import numpy as np
 import numpy.lib.format as npformat
 
-__all__ = ["read_raw", "read_npy", "read_hdf5", "read_slices", "to_occupancy", "DEFAULT_MAX_BYTES"]
+__all__ = ["read_raw", "read_npy", "read_hdf5", "read_slices", "to_occupancy", "DEFAULT_MAX_BYTES", "SLICE_FORMATS"]
 
 
 def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> np.ndarray:
@@ -41,6 +42,8 @@ def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> 
 # The most bytes a reader decodes (the raw data before thresholding): a file that would need
 # more is refused before anything is allocated; pass max_bytes= to allow more.
 DEFAULT_MAX_BYTES = 2 << 30
+# The image formats read_slices reads (Pillow format names).
+SLICE_FORMATS = ("TIFF", "PNG", "BMP", "JPEG", "PPM")
 
 
 def _fspath(path, what="file") -> str:
@@ -203,7 +206,7 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
     """A stack of 2-D slices (TIFF, PNG or anything Pillow reads), one file per z, given as a
     list of paths or a glob pattern (sorted by name). Slice rows become y, columns x; the
     result has shape (nx, ny, nz). Multi-page TIFF files contribute every page. At most
-    ``max_bytes`` of decoded slices (default 2 GiB)."""
+    ``max_bytes`` of decoded slices (default 2 GiB). Formats: :data:`SLICE_FORMATS`."""
     from PIL import Image, ImageSequence
 
     if isinstance(paths, (str, bytes, os.PathLike)):
@@ -221,8 +224,14 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
     total = 0
     for p in paths:
         p = _existing(p)
+        # The file is read whole (bounded by max_bytes) and decoded from memory, so that a length
+        # in a damaged header allocates nothing beyond it; only the formats named here are tried
+        # (Pillow's sniffing of every format it knows met plugins that believe any header).
+        _check_size(p, "the file", os.path.getsize(p), max_bytes)
+        with open(p, "rb") as f:
+            data = f.read()
         try:
-            with Image.open(p) as im:
+            with Image.open(_BytesIO(data), formats=SLICE_FORMATS) as im:
                 for page in ImageSequence.Iterator(im):
                     w, h = page.size
                     # Decoded as at most 4 bytes per pixel (mode F), before decoding.

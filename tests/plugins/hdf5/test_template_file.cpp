@@ -174,7 +174,7 @@ void to_version1(const std::string& path) {
 }
 
 // With CLUMPDEM_SAVE_CRAFTED=dir, the crafted files are also copied there (how
-// tests/fuzz/corpus/template_regressions/ was made).
+// tests/fuzz/regressions/template/ was made).
 void keep(const std::string& path, const std::string& name) {
   if (const char* dir = std::getenv("CLUMPDEM_SAVE_CRAFTED"))
     std::filesystem::copy_file(path, std::string(dir) + "/" + name, std::filesystem::copy_options::overwrite_existing);
