@@ -62,8 +62,8 @@ def test_nul_bytes_in_paths_are_refused(rock, grain, tmp_path):
     assert not (tmp_path / "a").exists()
 
 
-KILLED_RECORDING = """
-import os, signal, sys
+# A recording child: 50 spheres, a frame every step, into the file sys.argv[1].
+RECORDING = """
 import clumpdem as cd
 m = cd.Material(young_modulus=1e7, poisson_ratio=0.25, density=2650.0, name="rock")
 w = cd.World()
@@ -72,7 +72,9 @@ for i in range(50):
     w.add_body(cd.Template.sphere(radius=1e-3, material=m), position=(0.003 * i, 0, 0.01))
 w.dt = 1e-5
 w.record(sys.argv[1], every=1e-5)
-w.step(99)  # frames 0 .. 99
+"""
+
+KILLED_RECORDING = "import os, signal, sys\n" + RECORDING + """w.step(99)  # frames 0 .. 99
 os.kill(os.getpid(), signal.SIGKILL)
 """
 
@@ -111,17 +113,7 @@ def test_killed_recording_opens_for_swmr_reading(tmp_path):
     assert cut.stat().st_size < p.stat().st_size / 10
 
 
-LIVE_RECORDING = """
-import sys, time
-import clumpdem as cd
-m = cd.Material(young_modulus=1e7, poisson_ratio=0.25, density=2650.0, name="rock")
-w = cd.World()
-w.set_interaction(m, m, restitution=0.5)
-for i in range(50):
-    w.add_body(cd.Template.sphere(radius=1e-3, material=m), position=(0.003 * i, 0, 0.01))
-w.dt = 1e-5
-w.record(sys.argv[1], every=1e-5)
-w.step(1)
+LIVE_RECORDING = "import sys, time\n" + RECORDING + """w.step(1)
 print("recording", flush=True)
 for k in range(1000):
     w.step(1)

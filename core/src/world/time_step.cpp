@@ -46,20 +46,8 @@ std::pair<double, std::string> World::stability_bound_and_reason(bool explain, d
     describe(os);
     reason = os.str();
   };
-  auto consider = [&](double time, auto&& describe) {
-    const double h_max = 0.2 * time;
-    if (!(h_max < bound)) {
-      bound_undamped = std::min(bound_undamped, h_max);
-      return;
-    }
-    bound_undamped = std::min(bound_undamped, h_max);
-    bound = h_max;
-    if (!explain) return;
-    std::ostringstream os;
-    os.precision(4);
-    describe(os);
-    reason = os.str();
-  };
+  // An undamped oscillation of period-like time scale `time`: h_max = 0.2 time.
+  auto consider = [&](double time, auto&& describe) { consider_bound(0.2 * time, false, describe); };
   for (std::size_t t = 0; t < model_.templates.size(); ++t) {
     const Template& tm = *model_.templates[t];
     const Material& m = tm.material();
