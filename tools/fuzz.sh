@@ -24,6 +24,7 @@ cmake --build "$BUILD" -j"$JOBS"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tools/sanitizers/lsan.supp}
 export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-$CLANG_VERSION || command -v llvm-symbolizer || true)}
 status=0
 summary=()
@@ -34,8 +35,12 @@ for r in $READERS; do
   log="$BUILD/fuzz-$r.log"
   before=$(ls "$out" | wc -l)
   echo "fuzz: $r for ${SECS} s (log $log)"
+  # The template harness takes allocator_may_return_null=1 itself (fuzz_template.cpp); the
+  # malloc limit is then ASan's, not libFuzzer's (which would count terabyte requests as OOM).
+  extra=()
+  [ "$r" != template ] || extra=(-malloc_limit_mb=1000000000)
   # Fork mode goes on after a finding; each finding is written to $out as crash-/timeout-/oom-<sha1>.
-  "$BUILD/tests/fuzz/fuzz_$r" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
+  "$BUILD/tests/fuzz/fuzz_$r" "${extra[@]}" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
     -max_total_time="$SECS" -timeout="$TIMEOUT" -rss_limit_mb="$RSS" -artifact_prefix="$out/" \
     -print_final_stats=1 "$work" "tests/fuzz/corpus/$r" >"$log" 2>&1 || true
   # Short names: crash-<sha1> -> crash-<first 12 hex digits>.
