@@ -221,7 +221,7 @@ def test_version1_files_are_refused_and_convert(grain, tmp_path):
     grain.save(str(v2))
     v1 = tmp_path / "old.clump.h5"
     downgrade(v2, v1)
-    with pytest.raises(ValueError, match="format_version 1.*upgrade_template.py"):
+    with pytest.raises(ValueError, match="superblock is version 0.*upgrade_template.py"):
         cd.Template.load(str(v1))
     out = tmp_path / "upgraded.clump.h5"
     r = subprocess.run([sys.executable, UPGRADE, str(v1), str(out)], capture_output=True, text=True)
@@ -238,4 +238,4 @@ def test_version1_files_are_refused_and_convert(grain, tmp_path):
     r = subprocess.run([sys.executable, UPGRADE, str(v1), str(out)], capture_output=True, text=True)
     assert r.returncode != 0 and "already exists" in r.stderr
     r = subprocess.run([sys.executable, UPGRADE, str(v2), str(tmp_path / "x.h5")], capture_output=True, text=True)
-    assert r.returncode != 0 and "not 1" in r.stderr
+    assert r.returncode != 0 and "nothing to convert" in r.stderr

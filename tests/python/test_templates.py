@@ -169,10 +169,15 @@ def test_save_load_and_exports(rock, tmp_path):
     (tmp_path / "junk.h5").write_bytes(b"not hdf5 at all")
     with pytest.raises(ValueError, match="junk.h5"):
         cd.Template.load(str(tmp_path / "junk.h5"))
-    with h5py.File(tmp_path / "other.h5", "w") as f:
+    with h5py.File(tmp_path / "other.h5", "w", libver=("v110", "v110")) as f:
         f["x"] = 1
     with pytest.raises(ValueError, match="not a clumpdem template file"):
         cd.Template.load(str(tmp_path / "other.h5"))
+    # An HDF5 file of the layout without metadata checksums is refused before libhdf5 decodes it.
+    with h5py.File(tmp_path / "old-layout.h5", "w") as f:
+        f["x"] = 1
+    with pytest.raises(ValueError, match="superblock is version 0.*upgrade_template.py"):
+        cd.Template.load(str(tmp_path / "old-layout.h5"))
     with pytest.raises(ValueError, match="no such file"):
         cd.Template.load(str(tmp_path / "none.h5"))
     # Exports parse back to the spheres.

@@ -4,7 +4,9 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -235,7 +237,9 @@ struct Reader {
 void save_template(const Template& t, const std::string& path) {
   h5::check_path(path, "save_template");
   h5::Ops ops{"save_template('" + path + "')"};
-  Handle file = h5::create_file(path, "save_template");
+  // The 1.10 format: checksums on the superblock and on every object header (load_template
+  // requires it, docs/file-format.md "Template files").
+  Handle file = h5::create_file(path, "save_template", true, H5F_LIBVER_V110, H5F_LIBVER_V110);
   const hid_t root = file.get();
 
   // Root: format, units, mass properties and the input-frame transform.
@@ -299,6 +303,24 @@ TemplatePtr load_template(const std::string& path) {
   if (!std::filesystem::is_regular_file(st)) fail("cannot read template file '", path, "': not a regular file");
   rd.file_bytes = static_cast<hsize_t>(std::filesystem::file_size(path, ec));
   if (ec) fail("cannot read template file '", path, "': cannot get its size (", ec.message(), ")");
+  // The superblock, read here before libhdf5 sees the file: the HDF5 signature at offset 0 and
+  // superblock version 2 or 3 (the 1.10 format save_template writes), whose superblock and
+  // object headers carry checksums that libhdf5 verifies before decoding them. Damaged files of
+  // the older layouts (superblock 0 or 1, unchecked object headers) reached out-of-bounds reads
+  // inside libhdf5 1.10.8 (H5O__msg_iterate_real from H5Aexists; regressions/template/crash-*).
+  {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[9] = {};
+    in.read(reinterpret_cast<char*>(head), sizeof head);
+    static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    if (in.gcount() != sizeof head || std::memcmp(head, kSignature, 8) != 0)
+      rd.bad("not an HDF5 file (no HDF5 signature at its start), or corrupt");
+    if (head[8] < 2)
+      rd.bad("its HDF5 superblock is version " + std::to_string(head[8]) +
+             " (the format without metadata checksums); template files are written in the HDF5 1.10 format "
+             "(superblock 2 or 3), whose checksums let a damaged file be refused before it is decoded; convert a "
+             "template file you trust (format_version 1 or 2) with: python tools/upgrade_template.py OLD NEW");
+  }
   if (H5Fis_hdf5(path.c_str()) <= 0) rd.bad("not an HDF5 file, or corrupt");
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) rd.bad("cannot open the file");
