@@ -46,30 +46,29 @@ class World(_World):
         total = self._steps_for(duration)
         chunk = max(1, total // 100)
         done = 0
+        bar = _ProgressBar("run")
         try:
             while done < total:
                 n = min(chunk, total - done)
                 self.step(n)
                 done += n
-                frac = done / total
-                bar = "#" * int(40 * frac)
-                sys.stderr.write(f"\r[{bar:<40}] {100 * frac:5.1f} %  t = {self.time:.4g} s")
-                sys.stderr.flush()
+                bar(done / total, f"  t = {self.time:.4g} s")
         finally:
-            sys.stderr.write("\n")
+            bar.close()
 
 
 class _ProgressBar:
-    """The progress bar of template generation on stderr (``Template.*(progress=True)``, the
-    default when stderr is a terminal): called with the fraction done."""
+    """A progress bar on stderr, called with the fraction done (and a note after it): template
+    generation (``Template.*(progress=True)``, the default when stderr is a terminal) and
+    :meth:`World.run`."""
 
     def __init__(self, label: str):
         self.label = label
         self.open = False
 
-    def __call__(self, fraction: float) -> bool:
+    def __call__(self, fraction: float, note: str = "") -> bool:
         bar = "#" * int(40 * fraction)
-        sys.stderr.write(f"\r{self.label} [{bar:<40}] {100 * fraction:5.1f} %")
+        sys.stderr.write(f"\r{self.label} [{bar:<40}] {100 * fraction:5.1f} %{note}")
         sys.stderr.flush()
         self.open = True
         if fraction >= 1.0:
