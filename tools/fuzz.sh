@@ -11,7 +11,7 @@ SECS=${FUZZ_SECONDS:-60}
 TIMEOUT=${FUZZ_TIMEOUT:-10}
 RSS=${FUZZ_RSS_MB:-2048}
 BUILD=${FUZZ_BUILD:-build-fuzz}
-READERS=${FUZZ_READERS:-stl obj voxels template}
+READERS=${FUZZ_READERS:-stl obj voxels voxel_template template}
 JOBS=${JOBS:-$(nproc)}
 CLANG_VERSION=${CLANG_VERSION:-14}
 

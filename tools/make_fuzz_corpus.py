@@ -70,12 +70,23 @@ def obj(verts, faces, negative=False) -> bytes:
     return ("\n".join(out) + "\n").encode()
 
 
-def voxels(nx, ny, nz, flags, occupied, voxel_size=None) -> bytes:
-    """The byte layout of tests/fuzz/fuzz_voxels.cpp."""
+def voxel_template(nx, ny, nz, flags, occupied, voxel_size=None) -> bytes:
+    """The byte layout of tests/fuzz/fuzz_voxel_template.cpp: one byte per voxel."""
     head = bytes([nx, ny, nz, flags])
     if flags & 1:
         head += struct.pack("<d", voxel_size)
     return head + bytes(1 if occupied(i, j, k) else 0 for i in range(nx) for j in range(ny) for k in range(nz))
+
+
+def voxels(nx, ny, nz, flags, occupied, voxel_size=None, origin=None) -> bytes:
+    """The byte layout of tests/fuzz/fuzz_voxels.cpp: one bit per voxel, LSB first."""
+    head = bytes([nx, ny, nz, flags])
+    if flags & 1:
+        head += struct.pack("<d", voxel_size)
+    if flags & 2:
+        head += struct.pack("<3d", *origin)
+    bits = [occupied(i, j, k) for i in range(nx) for j in range(ny) for k in range(nz)]
+    return head + bytes(sum(1 << b for b in range(8) if n + b < len(bits) and bits[n + b]) for n in range(0, len(bits), 8))
 
 
 def main() -> int:
@@ -86,10 +97,17 @@ def main() -> int:
     write("obj", "cube_quads.obj", obj(CUBE_V, CUBE_QUADS))
     write("obj", "cube_triangles.obj", obj(CUBE_V, CUBE_T))
     write("obj", "tetra_negative.obj", obj(TET_V, TET_T, negative=True))
+    write("voxel_template", "block_3x3x3", voxel_template(3, 3, 3, 0, lambda i, j, k: True))
+    write("voxel_template", "ball_6",
+          voxel_template(6, 6, 6, 0, lambda i, j, k: (i - 2.5) ** 2 + (j - 2.5) ** 2 + (k - 2.5) ** 2 <= 7))
+    write("voxel_template", "ell_surface", voxel_template(4, 5, 3, 2, lambda i, j, k: i < 2 or j < 2))
+    write("voxel_template", "rod_raw_size", voxel_template(8, 2, 2, 1, lambda i, j, k: True, voxel_size=2.5e-4))
     write("voxels", "block_3x3x3", voxels(3, 3, 3, 0, lambda i, j, k: True))
-    write("voxels", "ball_6", voxels(6, 6, 6, 0, lambda i, j, k: (i - 2.5) ** 2 + (j - 2.5) ** 2 + (k - 2.5) ** 2 <= 7))
-    write("voxels", "ell_surface", voxels(4, 5, 3, 2, lambda i, j, k: i < 2 or j < 2))
-    write("voxels", "rod_raw_size", voxels(8, 2, 2, 1, lambda i, j, k: True, voxel_size=2.5e-4))
+    write("voxels", "ball_20",
+          voxels(20, 20, 20, 0, lambda i, j, k: (i - 9.5) ** 2 + (j - 9.5) ** 2 + (k - 9.5) ** 2 <= 80))
+    write("voxels", "ell_32", voxels(32, 12, 5, 4, lambda i, j, k: i < 6 or j < 4))
+    write("voxels", "rod_raw_size_origin",
+          voxels(16, 2, 3, 3, lambda i, j, k: True, voxel_size=2.5e-4, origin=(1.0, -2.0, 1e3)))
 
     sys.path.insert(0, os.path.join(ROOT, "bindings", "python"))
     try:

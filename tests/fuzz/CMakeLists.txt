@@ -1,4 +1,5 @@
-# Fuzz harnesses, one per reader (docs/robustness.md). Each is a LLVMFuzzerTestOneInput:
+# Fuzz harnesses, one per reader, and voxel_template for the path behind the voxel reader
+# (docs/robustness.md). Each is a LLVMFuzzerTestOneInput:
 #   CLUMPDEM_FUZZ=ON (clang): linked with libFuzzer (-fsanitize=fuzzer; the whole build is
 #     instrumented with ASan+UBSan, cmake/sanitizers.cmake), run by `make fuzz` (tools/fuzz.sh);
 #   otherwise: linked with replay_main.cpp and registered with CTest, replaying the seed corpus
@@ -7,7 +8,7 @@
 # known_failures.txt lists regression inputs that still fail on the current readers: they are
 # replayed by the test fuzz.<reader>.known_failures, which is DISABLED (CTest shows it as
 # "Not Run (Disabled)") until the reader is fixed and the line removed.
-set(CLUMPDEM_FUZZ_READERS stl obj voxels)
+set(CLUMPDEM_FUZZ_READERS stl obj voxels voxel_template)
 if(CLUMPDEM_WITH_HDF5)
   list(APPEND CLUMPDEM_FUZZ_READERS template)
 endif()

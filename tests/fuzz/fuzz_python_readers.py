@@ -7,6 +7,7 @@ exception, a hang (more than --timeout seconds) or a MemoryError (memory is boun
 RLIMIT_AS, --memory-mb) is a finding, saved to tests/fuzz/regressions/py_<reader>/.
 
     fuzz_python_readers.py --seconds 60 [--seed 1] [--readers npy,raw,...]   # fuzz
+    fuzz_python_readers.py --executions 1000000 [--seed 1]   # fuzz each reader this many times
     fuzz_python_readers.py --replay DIR_OR_FILE... [--skip known_failures.txt]   # replay
 
 io.py is loaded from bindings/python/clumpdem/io.py by path, so the compiled modules (and a
@@ -46,10 +47,16 @@ import numpy as np  # noqa: E402  (after io.py, which needs it too)
 
 
 # --- The readers, each taking the bytes of one file (written to `path`) -----------------------
+# The readers' own memory bound (max_bytes=), a quarter of RLIMIT_AS (set in main): a reader
+# that allocates more than a few times what it accounts for is a finding (MemoryError), one
+# that refuses an input over the bound is not.
+MAX_BYTES = None
+
+
 def run_npy(data: bytes, path: str):
     with open(path, "wb") as f:
         f.write(data)
-    return cio.read_npy(path)
+    return cio.read_npy(path, max_bytes=MAX_BYTES)
 
 
 def run_raw(data: bytes, path: str):
@@ -62,19 +69,20 @@ def run_raw(data: bytes, path: str):
     offset = data[4] % 8
     with open(path, "wb") as f:
         f.write(data[5:])
-    return cio.read_raw(path, shape, dtype=dtype, offset=offset, order="F" if data[4] & 8 else "C")
+    return cio.read_raw(path, shape, dtype=dtype, offset=offset, order="F" if data[4] & 8 else "C",
+                        max_bytes=MAX_BYTES)
 
 
 def run_slices(data: bytes, path: str):
     with open(path, "wb") as f:
         f.write(data)
-    return cio.read_slices([path, path])
+    return cio.read_slices([path, path], max_bytes=MAX_BYTES)
 
 
 def run_hdf5(data: bytes, path: str):
     with open(path, "wb") as f:
         f.write(data)
-    return cio.read_hdf5(path, "image")
+    return cio.read_hdf5(path, "image", max_bytes=MAX_BYTES)
 
 
 READERS = {"npy": (run_npy, ".npy"), "raw": (run_raw, ".raw"), "png": (run_slices, ".png"),
@@ -197,10 +205,12 @@ def save(reader: str, data: bytes) -> str:
     return p
 
 
-def fuzz(readers, seconds: float, seed: int, timeout: float) -> int:
+def fuzz(readers, seconds: float, seed: int, timeout: float, executions: int = 0) -> int:
+    """Each reader for seconds / len(readers), or for `executions` inputs when that is > 0."""
     findings = 0
     per = seconds / len(readers)
-    with tempfile.TemporaryDirectory() as tmp:
+    shm = "/dev/shm" if os.path.isdir("/dev/shm") else None  # the inputs in memory, not on disk
+    with tempfile.TemporaryDirectory(dir=shm) as tmp:
         for reader in readers:
             rng = random.Random(f"{seed}-{reader}")
             pool = seeds(reader)
@@ -212,7 +222,7 @@ def fuzz(readers, seconds: float, seed: int, timeout: float) -> int:
                     return 1
             seen = set()
             n, t0 = 0, time.monotonic()
-            while time.monotonic() - t0 < per:
+            while (n < executions) if executions > 0 else (time.monotonic() - t0 < per):
                 data = mutate(rng, rng.choice(pool), pool)
                 n += 1
                 f = check(reader, data, path, timeout)
@@ -257,6 +267,8 @@ def replay(paths, skip_file, timeout: float) -> int:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=60.0, help="fuzzing time for all readers together")
+    ap.add_argument("--executions", type=int, default=0,
+                    help="inputs per reader (instead of --seconds; the 10^6 of docs/robustness.md)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--readers", default=",".join(READERS))
     ap.add_argument("--timeout", type=float, default=10.0, help="seconds per input before it counts as a hang")
@@ -265,6 +277,8 @@ def main() -> int:
     ap.add_argument("--skip", help="known_failures.txt: entries py_<reader>/<name> not replayed")
     a = ap.parse_args()
     resource.setrlimit(resource.RLIMIT_AS, (a.memory_mb << 20, resource.getrlimit(resource.RLIMIT_AS)[1]))
+    global MAX_BYTES
+    MAX_BYTES = (a.memory_mb << 20) // 4
     signal.signal(signal.SIGALRM, _alarm)
     warnings.simplefilter("ignore")  # NumPy's and Pillow's warnings about odd files are not findings
     if a.replay:
@@ -273,7 +287,7 @@ def main() -> int:
     for r in readers:
         if r not in READERS:
             ap.error(f"unknown reader '{r}' (choose from {', '.join(READERS)})")
-    return fuzz(readers, a.seconds, a.seed, a.timeout)
+    return fuzz(readers, a.seconds, a.seed, a.timeout, a.executions)
 
 
 if __name__ == "__main__":

@@ -1,13 +1,14 @@
-// Fuzz harness: voxel grids from bytes into the path of Template.from_voxels
-// (VoxelGrid::make, solid_from_voxels, build_template at mass accuracy 3, so that an
-// execution stays short). Input layout:
-//   byte 0..2  nx, ny, nz: each byte % 9 (0 is tried too: the grid must refuse it); at most 8,
-//              as the quality report's surface figures take most of the time (88 % at 16^3)
-//   byte 3     flags: bit 0 set: bytes 4..11 are the voxel size as a raw double (NaN, inf,
-//              negative, ...), else the voxel size is 1 mm * (1 + (flags >> 2));
-//              bit 1: the surface algorithm instead of the medial one; bit 2: no cap on
-//              the number of spheres (else at most 8, which keeps the quality report short)
-//   the rest   one byte per voxel in C order, nonzero = occupied (missing bytes: empty)
+// Fuzz harness: the voxel reader of Template.from_voxels, VoxelGrid::make and
+// solid_from_voxels (the grid's checks, its mass properties and its boundary samples), on
+// grids up to 32^3. fuzz_voxel_template.cpp takes smaller grids on through sphere placement
+// and the quality report. Input layout:
+//   byte 0..2  nx, ny, nz: each byte % 33 (0 is tried too: the grid must refuse it)
+//   byte 3     flags: bit 0: a raw double follows, the voxel size (NaN, inf, negative, ...),
+//              else the voxel size is 1 mm * (1 + (flags >> 2)); bit 1: three raw doubles
+//              follow, the origin, else the origin is 0
+//   the rest   one bit per voxel in C order, least significant bit first, 1 = occupied
+//              (missing bits: empty)
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -17,24 +18,29 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace clumpdem;
   if (size < 4) return 0;
-  const int nx = data[0] % 9, ny = data[1] % 9, nz = data[2] % 9;
+  const int nx = data[0] % 33, ny = data[1] % 33, nz = data[2] % 33;
   const std::uint8_t flags = data[3];
   std::size_t at = 4;
+  auto raw_double = [&](double& x) {
+    if (size >= at + sizeof(double)) {
+      std::memcpy(&x, data + at, sizeof(double));
+      at += sizeof(double);
+    }
+  };
   double voxel_size = 1e-3 * (1 + (flags >> 2));
-  if ((flags & 1) && size >= at + sizeof(double)) {
-    std::memcpy(&voxel_size, data + at, sizeof(double));
-    at += sizeof(double);
-  }
+  Vec3 origin = Vec3::Zero();
+  if (flags & 1) raw_double(voxel_size);
+  if (flags & 2)
+    for (int a = 0; a < 3; ++a) raw_double(origin[a]);
   std::vector<std::uint8_t> occupied(static_cast<std::size_t>(nx) * ny * nz, 0);
-  for (std::size_t i = 0; i < occupied.size() && at + i < size; ++i) occupied[i] = data[at + i] != 0;
+  for (std::size_t i = 0; i < occupied.size() && at + i / 8 < size; ++i)
+    occupied[i] = (data[at + i / 8] >> (i % 8)) & 1;
   return fuzz::run("voxels", [&] {
-    const VoxelGrid grid = VoxelGrid::make(nx, ny, nz, voxel_size, Vec3::Zero(), std::move(occupied));
-    BuildOptions options;
-    options.mass_accuracy = 3;  // the union's integration, coarse: the inputs are under test, not it
-    options.placement.max_spheres = (flags & 4) ? 0 : 8;  // few spheres (a short report) unless asked
-    options.placement.algorithm =
-        (flags & 2) ? PlacementOptions::Algorithm::surface : PlacementOptions::Algorithm::medial;
-    const TemplatePtr t = build_template(solid_from_voxels(grid), Material::make(1e7, 0.3, 2500.0, "fuzz"), options);
-    if (!t || t->n_spheres() == 0) std::abort();
+    const SolidSource s = solid_from_voxels(VoxelGrid::make(nx, ny, nz, voxel_size, origin, std::move(occupied)));
+    // A solid or an error, never an empty or non-finite one.
+    const MassProperties& m = s.unit_density_mass_properties;
+    if (s.surface.points.empty() || !(m.mass > 0.0) || !std::isfinite(m.mass) || !m.center_of_mass.allFinite() ||
+        !m.inertia.allFinite())
+      std::abort();
   });
 }

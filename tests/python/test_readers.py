@@ -82,15 +82,20 @@ def test_obj_indices_and_long_lines(rock, tmp_path):
             cd.Template.from_mesh(str(p), material=rock)
 
 
-def test_spike_obj_refused_with_estimate(rock, tmp_path):
-    # The 172-byte OBJ of issue 12: a unit cube with one vertex at z = 9e5 (17 GB before).
+def test_spike_obj_bounded_or_refused_with_estimate(rock, tmp_path):
+    # The 172-byte OBJ of issue 12: a unit cube with one vertex at z = 9e5 (17 GB before). Its
+    # work is bounded by its size (the quality report samples the clump at most 256 times as
+    # often as the source; 360 MB, 3 s here): it is built, the report shows the clump's absurd
+    # volume, and a smaller max_memory refuses it up front with the estimate.
     p = tmp_path / "spike.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 900000\nv 0 1 1\n"
                  "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
     t0 = time.monotonic()
-    with pytest.raises(ValueError, match=r"needs about .* GiB .* more than max_memory = 2 GiB"):
-        cd.Template.from_mesh(str(p), material=rock, progress=False)
-    assert time.monotonic() - t0 < 10
+    t = cd.Template.from_mesh(str(p), material=rock, progress=False)
+    assert time.monotonic() - t0 < 30
+    assert t.report()["volume_error"] > 1e6
+    with pytest.raises(ValueError, match=r"needs about .* GiB .* more than max_memory = 0.0931323 GiB"):
+        cd.Template.from_mesh(str(p), material=rock, progress=False, max_memory=1e8)
 
 
 # --- resource limits, progress, interruption -----------------------------------------------
@@ -202,6 +207,13 @@ def test_read_npy_faults(tmp_path):
     hdr += " " * (118 - len(hdr)) + "\n"
     bad.write_bytes(b"\x93NUMPY\x01\x00" + struct.pack("<H", len(hdr)) + hdr.encode() + b"\0" * 100)
     with pytest.raises(ValueError, match=r"declares shape \(100000, 100000, 100000\) .* holds only 100 bytes"):
+        cd.io.read_npy(bad)
+    # A header length beyond the file (a 2 GB read before) or beyond NumPy's limit.
+    bad.write_bytes(b"\x93NUMPY\x02\x00" + struct.pack("<I", 0x7BE90076) + b"{'descr': '|b1', 'for")
+    with pytest.raises(ValueError, match=r"header declares 2078867574 bytes but the file holds only 21 after"):
+        cd.io.read_npy(bad)
+    bad.write_bytes(b"\x93NUMPY\x02\x00" + struct.pack("<I", 20000) + b" " * 20000)
+    with pytest.raises(ValueError, match=r"header declares 20000 bytes \(at most 10000"):
         cd.io.read_npy(bad)
     np.save(bad, np.array([None, 1, 2], dtype=object).reshape(3, 1, 1), allow_pickle=True)
     with pytest.raises(ValueError, match="dtype"):

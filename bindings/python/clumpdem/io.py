@@ -24,6 +24,14 @@ def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> 
     a = np.asarray(data)
     if a.ndim != 3:
         raise ValueError(f"a voxel image must be 3-D (got {a.ndim} dimensions, shape {a.shape})")
+    occ = _occupied(a, threshold, invert)
+    if not occ.any():
+        raise ValueError("the voxel image is empty (no occupied voxel)")
+    return np.ascontiguousarray(occ)
+
+
+def _occupied(a: np.ndarray, threshold, invert: bool) -> np.ndarray:
+    """value > threshold (a boolean array as it is), inverted on request; any shape."""
     if a.dtype == bool:
         occ = a
     elif a.dtype.kind in "biuf":
@@ -32,11 +40,7 @@ def to_occupancy(data, threshold: float | None = None, invert: bool = False) -> 
         occ = a > (0 if threshold is None else threshold)
     else:
         raise ValueError(f"a voxel image must be numeric or boolean (got dtype {a.dtype})")
-    if invert:
-        occ = ~occ
-    if not occ.any():
-        raise ValueError("the voxel image is empty (no occupied voxel)")
-    return np.ascontiguousarray(occ)
+    return ~occ if invert else occ
 
 
 # The most bytes a reader decodes (the raw data before thresholding): a file that would need
@@ -126,6 +130,9 @@ def read_raw(path, shape, dtype="uint8", order: str = "C", offset: int = 0, thre
     return to_occupancy(data, threshold, invert)
 
 
+NPY_MAX_HEADER = 10000  # bytes of a .npy header (numpy.lib.format's max_header_size)
+
+
 def read_npy(path, threshold=None, invert: bool = False, max_bytes: int | None = None) -> np.ndarray:
     """A 3-D array saved with ``numpy.save`` (format versions 1.0 and 2.0; no pickles, no
     structured dtypes). The header is checked before any data is read: a 3-D shape, a
@@ -137,12 +144,21 @@ def read_npy(path, threshold=None, invert: bool = False, max_bytes: int | None =
                 version = npformat.read_magic(fp)
             except Exception as e:  # noqa: BLE001 - numpy raises several types for a bad magic
                 raise ValueError(f"not a .npy file ({e})") from None
-            if version == (1, 0):
-                header = npformat.read_array_header_1_0(fp)
-            elif version == (2, 0):
-                header = npformat.read_array_header_2_0(fp)
-            else:
+            if version not in ((1, 0), (2, 0)):
                 raise ValueError(f"unsupported .npy format version {version[0]}.{version[1]} (expected 1.0 or 2.0)")
+            # The header's length, checked before NumPy reads that many bytes (a 36-byte file
+            # declaring a 2 GB header was a MemoryError: regressions/py_npy/75ca28777879).
+            width = 2 if version == (1, 0) else 4
+            raw = fp.read(width)
+            left = os.fstat(fp.fileno()).st_size - fp.tell()
+            hlen = int.from_bytes(raw, "little")
+            if len(raw) < width or hlen > left:
+                raise ValueError(f"the header declares {hlen if len(raw) == width else '?'} bytes but the file holds "
+                                 f"only {max(left, 0)} after the header's length")
+            if hlen > NPY_MAX_HEADER:
+                raise ValueError(f"the header declares {hlen} bytes (at most {NPY_MAX_HEADER}, as NumPy's own limit)")
+            fp.seek(-width, os.SEEK_CUR)
+            header = (npformat.read_array_header_1_0 if version == (1, 0) else npformat.read_array_header_2_0)(fp)
             shape, fortran, dt = header
             dt = _voxel_dtype(path, dt)
             if len(shape) != 3:
@@ -220,8 +236,10 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
         raise ValueError(f"slices must be a glob pattern or a list of paths (got {type(paths).__name__})") from None
     if not paths:
         raise ValueError("no slice files given")
-    planes = []
-    total = 0
+    # Each slice becomes occupancy as soon as it is decoded (value > threshold is the same per
+    # slice as over the stack), so that the reader holds 2 bytes per voxel (the slices, then the
+    # volume) and one slice decoded at up to 4 bytes per pixel: max_bytes bounds that sum.
+    planes = []  # boolean, rows = y, columns = x
     for p in paths:
         p = _existing(p)
         # The file is read whole (bounded by max_bytes) and decoded from memory, so that a length
@@ -234,14 +252,16 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
             with Image.open(_BytesIO(data), formats=SLICE_FORMATS) as im:
                 for page in ImageSequence.Iterator(im):
                     w, h = page.size
-                    # Decoded as at most 4 bytes per pixel (mode F), before decoding.
-                    _check_size(p, f"the slices up to this one ({len(planes) + 1} planes)", total + 4 * w * h,
-                                max_bytes)
+                    held = sum(pl.size for pl in planes) + w * h
+                    _check_size(p, f"the slices up to this one ({len(planes) + 1} planes of up to {w} x {h} pixels)",
+                                2 * held + 4 * w * h, max_bytes)
                     a = np.asarray(page.convert("F") if page.mode not in ("1", "L", "I;16", "I", "F") else page)
                     if a.ndim != 2:
                         raise ValueError(f"slice '{p}' is not a 2-D grey image")
-                    planes.append(a)
-                    total += a.nbytes
+                    if planes and a.shape != planes[0].shape:
+                        raise ValueError(f"slices differ in size: {sorted({planes[0].shape, a.shape})} ('{p}')")
+                    planes.append(_occupied(a, threshold, invert))
+                    del a
         except ValueError as e:
             msg = str(e)
             raise ValueError(msg if f"'{p}'" in msg else f"cannot read slice '{p}': {msg}") from None
@@ -249,9 +269,9 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
             raise
         except Exception as e:  # noqa: BLE001 - OSError, DecompressionBombError, SyntaxError, ...
             raise ValueError(f"cannot read slice '{p}': {type(e).__name__}: {e}") from None
-    if len({pl.shape for pl in planes}) != 1:
-        raise ValueError(f"slices differ in size: {sorted({pl.shape for pl in planes})}")
-    if len({pl.dtype for pl in planes}) != 1:
-        planes = [pl.astype(np.float64) for pl in planes]
-    stack = np.stack(planes, axis=-1)  # (rows = y, columns = x, z)
-    return to_occupancy(np.transpose(stack, (1, 0, 2)), threshold, invert)
+    volume = np.empty((planes[0].shape[1], planes[0].shape[0], len(planes)), dtype=bool)  # (x, y, z)
+    for z, pl in enumerate(planes):
+        volume[:, :, z] = pl.T
+    del planes
+    return to_occupancy(volume)
+

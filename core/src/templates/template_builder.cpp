@@ -68,53 +68,31 @@ void check_accuracy(int accuracy) {
 
 // ---------------------------------------------------------------------------------------
 // Nearest-neighbour queries on samples that stand for small surface patches: each sample is
-// a disc (centre p, unit normal n, radius sqrt(area / pi)), and the distance from a point q to
-// the sampled surface is taken as the distance to the nearest disc,
+// a disc (centre p, unit normal n, radius rho = sqrt(area / pi)), and the distance from a point
+// q to the sampled surface is taken as the distance to the nearest disc,
 //   sqrt(z^2 + max(0, l - rho)^2),  z = (q - p).n,  l = |(q - p) - z n|.
 // On a smooth surface this is the distance to the tangent plane (no bias of the order of the
 // sample spacing, as the plain nearest-point distance has); near an edge it falls back to the
-// distance to the disc's rim. Samples are binned on a uniform grid (cell `cell`), searched in
-// shells of cells around q until no unvisited disc can be nearer.
+// distance to the disc's rim. The discs' centres are held in a k-d tree (median splits on
+// the longest side, boxes of the centres and the largest rho below every node), so that a
+// query costs about log(samples) whatever the spread of the samples and wherever q lies: a
+// uniform grid costs the empty cells between q and the surface, which made a mesh with a
+// long spike take minutes (regressions/obj/timeout-f2d87e621de0). A disc is never nearer to
+// q than |q - p| - rho (the triangle inequality in the plane of z and l), so a node whose box
+// is farther than the best distance found plus its rho is skipped.
 class DiscCloud {
  public:
   DiscCloud(std::vector<Vec3> p, std::vector<Vec3> n, const std::vector<double>& areas)
       : p_(std::move(p)), n_(std::move(n)) {
     rho_.resize(p_.size());
-    double area_sum = 0.0;
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      rho_[i] = std::sqrt(std::max(areas[i], 0.0) / M_PI);
-      rho_max_ = std::max(rho_max_, rho_[i]);
-      area_sum += std::max(areas[i], 0.0);
+    for (std::size_t i = 0; i < p_.size(); ++i) rho_[i] = std::sqrt(std::max(areas[i], 0.0) / M_PI);
+    order_.resize(p_.size());
+    std::iota(order_.begin(), order_.end(), std::size_t{0});
+    if (!p_.empty()) {
+      nodes_.reserve(2 * (p_.size() / kLeaf + 1));
+      nodes_.emplace_back();
+      build(0, 0, p_.size());
     }
-    lo_ = Vec3::Constant(std::numeric_limits<double>::infinity());
-    Vec3 hi = -lo_;
-    for (const Vec3& x : p_) {
-      lo_ = lo_.cwiseMin(x);
-      hi = hi.cwiseMax(x);
-    }
-    if (p_.empty()) lo_ = hi = Vec3::Zero();
-    // About four samples per cell on a surface.
-    cell_ = std::max(2.0 * std::sqrt(area_sum / std::max<std::size_t>(p_.size(), 1)), 1e-300);
-    const Vec3 ext = hi - lo_;
-    // At most about 8 million cells however the samples are spread.
-    auto cells = [&](double size) {
-      double count = 1.0;
-      for (int a = 0; a < 3; ++a) count *= std::floor(ext[a] / size) + 1.0;
-      return count;
-    };
-    while (cells(cell_) > 8e6) cell_ *= 1.25;
-    for (int a = 0; a < 3; ++a) dims_[a] = static_cast<int>(std::floor(ext[a] / cell_)) + 1;
-    const std::size_t total = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
-    start_.assign(total + 1, 0);
-    std::vector<std::size_t> cell_of(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      cell_of[i] = flat(coord(p_[i], 0), coord(p_[i], 1), coord(p_[i], 2));
-      ++start_[cell_of[i] + 1];
-    }
-    for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
-    items_.resize(p_.size());
-    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < p_.size(); ++i) items_[fill[cell_of[i]]++] = i;
   }
 
   bool empty() const { return p_.empty(); }
@@ -123,23 +101,15 @@ class DiscCloud {
   double nearest(const Vec3& q, std::size_t& which) const {
     double best = std::numeric_limits<double>::infinity();
     which = 0;
-    int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = static_cast<int>(std::floor((q[a] - lo_[a]) / cell_));
-    // First shell that meets the grid.
-    int k0 = 0;
-    for (int a = 0; a < 3; ++a) k0 = std::max({k0, -c[a], c[a] - (dims_[a] - 1)});
-    const int k_max = k0 + std::max({dims_[0], dims_[1], dims_[2]});
-    for (int k = k0; k <= k_max; ++k) {
-      // Every disc in shell k is at least (k - 1) cells from q.
-      if ((k - 1) * cell_ - rho_max_ > best) break;
-      visit_shell(c, k, [&](std::size_t i) {
-        const double d = disc_distance(q, i);
-        if (d < best) {
-          best = d;
-          which = i;
-        }
-      });
-    }
+    visit(
+        q, [&](const Node& node) { return box_distance(q, node) - node.rho < best; },
+        [&](std::size_t i) {
+          const double d = disc_distance(q, i);
+          if (d < best) {
+            best = d;
+            which = i;
+          }
+        });
     return best;
   }
 
@@ -151,19 +121,80 @@ class DiscCloud {
   // the nearest sample's normal when none is that close.
   Vec3 normal_near(const Vec3& q, double radius, std::size_t nearest_sample) const {
     Vec3 sum = Vec3::Zero();
-    int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = static_cast<int>(std::floor((q[a] - lo_[a]) / cell_));
-    const int reach = static_cast<int>(std::ceil(radius / cell_));
-    auto add = [&](std::size_t i) {
-      const double d2 = (q - p_[i]).squaredNorm() / (radius * radius);
-      if (d2 < 1.0) sum += (1.0 - d2) * (1.0 - d2) * n_[i];
-    };
-    for (int k = 0; k <= reach; ++k) visit_shell(c, k, add);
+    visit(
+        q, [&](const Node& node) { return box_distance(q, node) < radius; },
+        [&](std::size_t i) {
+          const double d2 = (q - p_[i]).squaredNorm() / (radius * radius);
+          if (d2 < 1.0) sum += (1.0 - d2) * (1.0 - d2) * n_[i];
+        });
     const double len = sum.norm();
     return len > 0.0 ? Vec3(sum / len) : n_[nearest_sample];
   }
 
  private:
+  static constexpr std::size_t kLeaf = 8;
+  struct Node {
+    Vec3 lo, hi;                        // box of the disc centres below
+    double rho = 0.0;                   // largest disc radius below
+    std::size_t begin = 0, end = 0;     // the discs below: order_[begin, end)
+    std::size_t child = 0;              // children child, child + 1; 0 for a leaf
+  };
+
+  void build(std::size_t at, std::size_t begin, std::size_t end) {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    double rho = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      lo = lo.cwiseMin(p_[order_[k]]);
+      hi = hi.cwiseMax(p_[order_[k]]);
+      rho = std::max(rho, rho_[order_[k]]);
+    }
+    nodes_[at].lo = lo;
+    nodes_[at].hi = hi;
+    nodes_[at].rho = rho;
+    nodes_[at].begin = begin;
+    nodes_[at].end = end;
+    if (end - begin <= kLeaf) return;
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    const std::size_t mid = begin + (end - begin) / 2;
+    // Ties broken by index: the same tree on every run.
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](std::size_t x, std::size_t y) {
+                       return p_[x][axis] < p_[y][axis] || (p_[x][axis] == p_[y][axis] && x < y);
+                     });
+    const std::size_t child = nodes_.size();
+    nodes_[at].child = child;
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    build(child, begin, mid);
+    build(child + 1, mid, end);
+  }
+
+  // Depth first from the root through the nodes that `enter` accepts, the nearer child first;
+  // `fn` on every disc of an accepted leaf.
+  template <typename Enter, typename Fn>
+  void visit(const Vec3& q, Enter&& enter, Fn&& fn) const {
+    if (nodes_.empty()) return;
+    std::size_t stack[128];  // the depth is log2(samples / kLeaf) + 1 <= 64
+    std::size_t top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[--top]];
+      if (!enter(node)) continue;
+      if (node.child == 0) {
+        for (std::size_t k = node.begin; k < node.end; ++k) fn(order_[k]);
+        continue;
+      }
+      const bool left_first = box_distance(q, nodes_[node.child]) <= box_distance(q, nodes_[node.child + 1]);
+      stack[top++] = node.child + (left_first ? 1 : 0);
+      stack[top++] = node.child + (left_first ? 0 : 1);
+    }
+  }
+
+  static double box_distance(const Vec3& q, const Node& node) {
+    return (node.lo - q).cwiseMax(q - node.hi).cwiseMax(0.0).norm();
+  }
+
   double disc_distance(const Vec3& q, std::size_t i) const {
     const Vec3 d = q - p_[i];
     const double z = d.dot(n_[i]);
@@ -171,46 +202,11 @@ class DiscCloud {
     const double out = std::max(l - rho_[i], 0.0);
     return std::sqrt(z * z + out * out);
   }
-  int coord(const Vec3& x, int a) const {
-    return std::min(std::max(static_cast<int>(std::floor((x[a] - lo_[a]) / cell_)), 0), dims_[a] - 1);
-  }
-  std::size_t flat(int i, int j, int k) const { return (static_cast<std::size_t>(i) * dims_[1] + j) * dims_[2] + k; }
-  template <typename Fn>
-  void visit_cell(int i, int j, int k, Fn& fn) const {
-    if (i < 0 || j < 0 || k < 0 || i >= dims_[0] || j >= dims_[1] || k >= dims_[2]) return;
-    const std::size_t c = flat(i, j, k);
-    for (std::size_t n = start_[c]; n < start_[c + 1]; ++n) fn(items_[n]);
-  }
-  // The cells at Chebyshev distance exactly k from cell c.
-  template <typename Fn>
-  void visit_shell(const int* c, int k, Fn&& fn) const {
-    if (k == 0) {
-      visit_cell(c[0], c[1], c[2], fn);
-      return;
-    }
-    for (int di = -k; di <= k; ++di) {
-      const int i = c[0] + di;
-      if (i < 0 || i >= dims_[0]) continue;
-      for (int dj = -k; dj <= k; ++dj) {
-        const int j = c[1] + dj;
-        if (j < 0 || j >= dims_[1]) continue;
-        if (di == -k || di == k || dj == -k || dj == k) {
-          for (int dk = -k; dk <= k; ++dk) visit_cell(i, j, c[2] + dk, fn);
-        } else {
-          visit_cell(i, j, c[2] - k, fn);
-          visit_cell(i, j, c[2] + k, fn);
-        }
-      }
-    }
-  }
 
   std::vector<Vec3> p_, n_;
   std::vector<double> rho_;
-  double rho_max_ = 0.0;
-  Vec3 lo_;
-  double cell_ = 1.0;
-  int dims_[3] = {1, 1, 1};
-  std::vector<std::size_t> start_, items_;
+  std::vector<std::size_t> order_;
+  std::vector<Node> nodes_;
 };
 
 // The union of the member spheres on a uniform grid of cubic cells (size `cell`): a cell
@@ -400,8 +396,13 @@ SurfaceFigures surface_figures(const SurfaceSamples& source, const std::vector<V
   for (double a : source.areas) src_area += a;
   double sphere_area = 0.0;
   for (double x : r) sphere_area += 4.0 * M_PI * x * x;
-  // Sample the clump as densely as the source, within 2e7 points over all members.
-  const double area = std::max(src_area / static_cast<double>(source.points.size()), sphere_area / 2e7);
+  // Sample the clump as densely as the source, within 2e7 points over all members and within
+  // 256 points per source sample: the members' spheres together have up to about a hundred
+  // times the source's area (115 in the tests), but a mesh with a needle (regressions/obj/
+  // timeout-f2d87e621de0: 3 spheres of 4 km radius on a 6 m thick spike, 44,000 times the
+  // area) would otherwise get millions of samples from a thousand source samples.
+  const double src_n = static_cast<double>(source.points.size());
+  const double area = std::max({src_area / src_n, sphere_area / 2e7, sphere_area / (256.0 * src_n)});
   const double spacing = std::sqrt(area);
   const double src_spacing = std::sqrt(src_area / static_cast<double>(source.points.size()));
   // The union's index has a cell of 2 spacing over the spheres' bounding box: with spheres
