@@ -7,7 +7,8 @@
 #         of the package sources beside them, first on PYTHONPATH), with libasan and
 #         libstdc++ preloaded into the uninstrumented Python.
 #   tsan  clang, -fsanitize=thread, OpenMP from clang's libomp with the Archer tool
-#         (build-tsan/): the CTest suite with OMP_NUM_THREADS=2 (the threads tests run 2 and 3).
+#         (build-tsan/): the CTest suite with OMP_NUM_THREADS=2 and CLUMPDEM_THREADS=2 (every
+#         World steps with 2 threads; the threads tests run 2 and 3).
 # SANITIZE_PARTS ("asan tsan") picks the parts; JOBS the build and ctest parallelism.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -60,13 +61,15 @@ for part in $PARTS; do
         -DOpenMP_CXX_FLAGS=-fopenmp=libomp -DOpenMP_CXX_LIB_NAMES=omp \
         -DOpenMP_omp_LIBRARY=/usr/lib/llvm-$CLANG_VERSION/lib/libomp.so >/dev/null
     fi
-    export OMP_NUM_THREADS=2
+    # Every World of the suite steps with 2 threads (World::default_threads), not only the
+    # tests that set threads themselves.
+    export OMP_NUM_THREADS=2 CLUMPDEM_THREADS=2
     export OMP_TOOL_LIBRARIES=/usr/lib/llvm-$CLANG_VERSION/lib/libarcher.so
     export ARCHER_OPTIONS="verbose=0"
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$SUPP/tsan.supp"
     timed "tsan build" cmake --build $B -j"$JOBS"
     timed "tsan ctest" bash -c "cd $B && ctest --output-on-failure -j$JOBS"
-    unset OMP_NUM_THREADS OMP_TOOL_LIBRARIES ARCHER_OPTIONS TSAN_OPTIONS
+    unset OMP_NUM_THREADS CLUMPDEM_THREADS OMP_TOOL_LIBRARIES ARCHER_OPTIONS TSAN_OPTIONS
     ;;
   *)
     echo "sanitize: unknown part '$part' (asan, tsan)" >&2

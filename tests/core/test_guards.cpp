@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <random>
 
@@ -357,6 +358,26 @@ TEST(Guards, ThreadCap) {
   EXPECT_GE(World::max_threads(), 4);
   w->threads = 3;
   EXPECT_NO_THROW(w->step(10));
+}
+
+TEST(Guards, ThreadDefaultFromTheEnvironment) {
+  const char* before = std::getenv("CLUMPDEM_THREADS");
+  const std::string saved = before ? before : "";
+  ::unsetenv("CLUMPDEM_THREADS");
+  EXPECT_EQ(World::default_threads(), 1);
+  EXPECT_EQ(World().threads, 1);
+  ::setenv("CLUMPDEM_THREADS", "", 1);
+  EXPECT_EQ(World().threads, 1);
+  ::setenv("CLUMPDEM_THREADS", "3", 1);
+  EXPECT_EQ(World().threads, 3);
+  for (const char* bad : {"0", "-2", "two", "2x", "99999999999", "1.5"}) {
+    ::setenv("CLUMPDEM_THREADS", bad, 1);
+    EXPECT_TRUE(throws_with([] { World w; }, {"CLUMPDEM_THREADS", bad, "not a thread count"})) << bad;
+  }
+  if (before)
+    ::setenv("CLUMPDEM_THREADS", saved.c_str(), 1);
+  else
+    ::unsetenv("CLUMPDEM_THREADS");
 }
 
 TEST(Guards, InterruptStopsAtAStepBoundaryAndFlushes) {

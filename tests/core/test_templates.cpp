@@ -224,13 +224,20 @@ TEST(TemplateLimits, LargeSphereClumpRefusedUpFrontWithTheEstimate) {
   EXPECT_NO_THROW(check_build_memory("x", 400, 400, 400, M_PI / 6 * 64e6, o));
 }
 
-TEST(TemplateLimits, SpikeMeshRefusedBeforeItsIndexIsAllocated) {
+// The spike (17 GB before): the quality report's work is bounded by the source's
+// samples (the clump sampled at most 256 times per source sample), so it is built, with an
+// absurd volume in its report; under a smaller max_memory the surface comparison's index is
+// refused before it is allocated, with the estimate.
+TEST(TemplateLimits, SpikeMeshBoundedOrRefusedBeforeItsIndexIsAllocated) {
   const TriangleMesh m = TriangleMesh::parse(kSpikeObj, "obj", "spike.obj");
   BuildOptions o;
+  const TemplatePtr t = build_template(solid_from_mesh(m, 16, "spike.obj", o), rock(), o);
+  EXPECT_GT(t->report().volume_error, 1e6);
+  o.max_memory = 1e8;
   const SolidSource solid = solid_from_mesh(m, 16, "spike.obj", o);
   const std::string msg = invalid_message([&] { build_template(solid, rock(), o); });
   EXPECT_NE(msg.find("comparing the clump of"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("more than max_memory = 2 GiB"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("more than max_memory = 0.0931323 GiB"), std::string::npos) << msg;
 }
 
 TEST(TemplateLimits, ProgressIsReportedAndCanCancel) {

@@ -55,3 +55,14 @@ def test_vector_kernels_bit_identical():
     assert len(vector.contacts()["body"]) > 100
     for name in ("body_position", "body_velocity", "body_orientation", "body_angular_velocity"):
         assert np.array_equal(getattr(scalar, name), getattr(vector, name)), name
+
+
+def test_default_threads_from_the_environment(monkeypatch):
+    monkeypatch.delenv("CLUMPDEM_THREADS", raising=False)
+    assert cd.World().threads == 1
+    monkeypatch.setenv("CLUMPDEM_THREADS", "2")
+    assert cd.World().threads == 2
+    assert cd.World(threads=1).threads == 1  # an explicit count wins
+    monkeypatch.setenv("CLUMPDEM_THREADS", "many")
+    with pytest.raises(ValueError, match=r"CLUMPDEM_THREADS = many is not a thread count"):
+        cd.World()

@@ -664,14 +664,14 @@ PYBIND11_MODULE(_core, m) {
 
   // --- World ------------------------------------------------------------------------------
   py::class_<World>(m, "World", "The simulation: bodies, walls, interactions, integrator, recording.")
-      .def(py::init([](Vec3 gravity, const std::string& broadphase, int threads) {
+      .def(py::init([](Vec3 gravity, const std::string& broadphase, std::optional<int> threads) {
              auto w = std::make_unique<World>(gravity);
              w->set_broadphase(make_broadphase(broadphase));
-             w->threads = checked_threads(threads);
+             w->threads = checked_threads(threads.value_or(w->threads));  // default: CLUMPDEM_THREADS or 1
              return w;
            }),
            py::kw_only(), py::arg("gravity") = Vec3(0, 0, -9.81), py::arg("broadphase") = "grid",
-           py::arg("threads") = 1)
+           py::arg("threads") = py::none())
       .def_property(
           "threads", [](const World& w) { return w.threads; },
           [](World& w, int threads) { w.threads = checked_threads(threads); },

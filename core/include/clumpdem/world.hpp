@@ -163,7 +163,12 @@ class World {
   // Threads used by step() (OpenMP). Trajectories are bit for bit the same for any count:
   // every per-pair and per-body result is computed by the same code whatever the partition,
   // and each body sums its contacts in a fixed order (docs/performance.md "Threads").
-  int threads = 1;
+  // Default: default_threads().
+  int threads = default_threads();
+  // The environment's CLUMPDEM_THREADS (an integer >= 1) where it is set and not empty, else 1
+  // (make sanitize runs the whole suite under ThreadSanitizer with 2). Anything else is a
+  // std::invalid_argument naming the variable.
+  static int default_threads();
   // Whether the engine was built with OpenMP (otherwise threads > 1 is refused).
   static bool has_openmp();
   // Whether step() may run the per-body pass of plain spheres and the contact law of their

@@ -2,14 +2,17 @@
 // (world/stages.hpp).
 #include "clumpdem/world.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
 #include "../sphere_kernels.hpp"
 #include "clumpdem/error.hpp"
 #include "clumpdem/grid_broadphase.hpp"
+#include "clumpdem/text.hpp"
 #include "world/stages.hpp"
 
 namespace clumpdem {
@@ -28,6 +31,17 @@ stages::StepOptions step_options(const World& w) {
   return opt;
 }
 }  // namespace
+
+int World::default_threads() {
+  const char* env = std::getenv("CLUMPDEM_THREADS");
+  if (env == nullptr || *env == '\0') return 1;
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(env, &end, 10);
+  if (errno != 0 || end == env || *end != '\0' || n < 1 || n > std::numeric_limits<int>::max())
+    fail("the environment variable CLUMPDEM_THREADS = ", quote_bytes(env), " is not a thread count (an integer >= 1)");
+  return static_cast<int>(n);
+}
 
 World::World(const Vec3& gravity) : broadphase_(std::make_unique<GridBroadPhase>()) {
   model_.gravity = gravity;
