@@ -25,6 +25,14 @@ VoxelGrid VoxelGrid::make(int nx, int ny, int nz, double voxel_size, const Vec3&
   if (sx > max_n / sy || sx * sy > max_n / sz)
     fail("voxel grid ", nx, " x ", ny, " x ", nz, " is too large (voxel count overflows)");
   const std::size_t total = sx * sy * sz;
+  // A voxel size whose volumes or second moments (up to count h^3 (n h)^2; one voxel's own,
+  // h^5 / 6) overflow or underflow a double: refused here, not as an infinite or zero mass later.
+  const double extent = static_cast<double>(std::max({nx, ny, nz})) * voxel_size;
+  const double cell_volume = voxel_size * voxel_size * voxel_size;
+  if (!(cell_volume * voxel_size * voxel_size >= std::numeric_limits<double>::min()) ||
+      !std::isfinite(static_cast<double>(total) * cell_volume * extent * extent))
+    fail("voxel size ", voxel_size, " m of a ", nx, " x ", ny, " x ", nz,
+         " grid: its volume and moments of inertia are not representable as doubles (the size is in metres)");
   if (occupied.size() != total)
     fail("voxel grid occupied flags: expected nx * ny * nz = ", total, " entries, got ", occupied.size());
   // At least one occupied voxel.

@@ -153,6 +153,14 @@ TEST(VoxelGrid, BadInput) {
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(1, -3, 1, 1.0, o, {1}); }, {"shape must be positive"}));
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(1, 1, 1, 1.0, Vec3(NAN, 0, 0), {1}); }, {"origin", "finite"}));
   EXPECT_TRUE(throws_with([&] { VoxelGrid::make(INT_MAX, INT_MAX, INT_MAX, 1.0, o, {1}); }, {"too large"}));
+  // Sizes whose volume or moments of inertia overflow or underflow (an infinite or zero mass
+  // later).
+  for (double h : {1e200, 1e103, 1e-70, 1e-200})
+    EXPECT_TRUE(throws_with([&] { VoxelGrid::make(3, 3, 3, h, o, std::vector<std::uint8_t>(27, 1)); },
+                            {"voxel size", "not representable"}))
+        << h;
+  EXPECT_NO_THROW(VoxelGrid::make(3, 3, 3, 1e-9, o, std::vector<std::uint8_t>(27, 1)).mass_properties(1.0));
+  EXPECT_NO_THROW(VoxelGrid::make(3, 3, 3, 1e50, o, std::vector<std::uint8_t>(27, 1)).mass_properties(1.0));
   const VoxelGrid g = VoxelGrid::make(1, 1, 1, 1.0, o, {1});
   EXPECT_TRUE(throws_with([&] { g.mass_properties(-1.0); }, {"density"}));
 }
