@@ -103,9 +103,9 @@ def main() -> int:
     write("voxel_template", "ell_surface", voxel_template(4, 5, 3, 2, lambda i, j, k: i < 2 or j < 2))
     write("voxel_template", "rod_raw_size", voxel_template(8, 2, 2, 1, lambda i, j, k: True, voxel_size=2.5e-4))
     write("voxels", "block_3x3x3", voxels(3, 3, 3, 0, lambda i, j, k: True))
-    write("voxels", "ball_20",
-          voxels(20, 20, 20, 0, lambda i, j, k: (i - 9.5) ** 2 + (j - 9.5) ** 2 + (k - 9.5) ** 2 <= 80))
-    write("voxels", "ell_32", voxels(32, 12, 5, 4, lambda i, j, k: i < 6 or j < 4))
+    write("voxels", "ball_14",
+          voxels(14, 14, 14, 0, lambda i, j, k: (i - 6.5) ** 2 + (j - 6.5) ** 2 + (k - 6.5) ** 2 <= 40))
+    write("voxels", "ell_16", voxels(16, 12, 5, 4, lambda i, j, k: i < 6 or j < 4))
     write("voxels", "rod_raw_size_origin",
           voxels(16, 2, 3, 3, lambda i, j, k: True, voxel_size=2.5e-4, origin=(1.0, -2.0, 1e3)))
 

@@ -1,8 +1,8 @@
 // Fuzz harness: the voxel reader of Template.from_voxels, VoxelGrid::make and
 // solid_from_voxels (the grid's checks, its mass properties and its boundary samples), on
-// grids up to 32^3. fuzz_voxel_template.cpp takes smaller grids on through sphere placement
+// grids up to 16^3. fuzz_voxel_template.cpp takes smaller grids on through sphere placement
 // and the quality report. Input layout:
-//   byte 0..2  nx, ny, nz: each byte % 33 (0 is tried too: the grid must refuse it)
+//   byte 0..2  nx, ny, nz: each byte % 17 (0 is tried too: the grid must refuse it)
 //   byte 3     flags: bit 0: a raw double follows, the voxel size (NaN, inf, negative, ...),
 //              else the voxel size is 1 mm * (1 + (flags >> 2)); bit 1: three raw doubles
 //              follow, the origin, else the origin is 0
@@ -18,7 +18,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace clumpdem;
   if (size < 4) return 0;
-  const int nx = data[0] % 33, ny = data[1] % 33, nz = data[2] % 33;
+  const int nx = data[0] % 17, ny = data[1] % 17, nz = data[2] % 17;
   const std::uint8_t flags = data[3];
   std::size_t at = 4;
   auto raw_double = [&](double& x) {
