@@ -157,8 +157,8 @@ int main(int argc, char** argv) {
     const World::StageTimes& st = world.stage_times();
     std::printf(
         "stage_bodies_s=%.3f stage_broadphase_s=%.3f stage_neighbor_lists_s=%.3f stage_contacts_s=%.3f "
-        "stage_output_s=%.3f\n",
-        st.bodies, st.broadphase, st.neighbor_lists, st.contacts, st.output);
+        "stage_output_s=%.3f stage_guards_s=%.4f\n",
+        st.bodies, st.broadphase, st.neighbor_lists, st.contacts, st.output, st.guards);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "clumpdem_settle: %s\n", e.what());
     return 1;

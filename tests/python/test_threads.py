@@ -40,7 +40,7 @@ def test_threads_validated_and_stage_times():
     w = settle(1)
     st = w.stage_times
     assert st["steps"] == 3000
-    assert set(st) == {"bodies", "broadphase", "neighbor_lists", "contacts", "output", "steps"}
+    assert set(st) == {"bodies", "broadphase", "neighbor_lists", "contacts", "output", "guards", "steps"}
     assert all(st[k] >= 0.0 for k in st) and st["bodies"] > 0.0 and st["contacts"] > 0.0
     w.reset_stage_times()
     assert w.stage_times["steps"] == 0

@@ -717,6 +717,7 @@ PYBIND11_MODULE(_core, m) {
             d["neighbor_lists"] = t.neighbor_lists;
             d["contacts"] = t.contacts;
             d["output"] = t.output;
+            d["guards"] = t.guards;
             d["steps"] = t.steps;
             return d;
           },

@@ -144,6 +144,7 @@ struct StageTimes {
   double neighbor_lists = 0.0;  // midphase, sphere pair lists, history carry-over (at rebuilds)
   double contacts = 0.0;        // the contact law over every candidate pair
   double output = 0.0;          // writers
+  double guards = 0.0;          // the run-time guards' checks during steps (docs/method.md)
   long steps = 0;
 };
 

@@ -143,12 +143,14 @@ void World::step(long n) {
     timed(times.contacts, [&] { stages::evaluate_contacts(model_, state_, work_, opt); });
     // Guards: the forces before they are applied; every guard_interval steps, the rest. A
     // guard's halt or an interrupt ends the run at this step's end.
-    if (check_finite) check_forces_finite(true);
     std::string halt;
-    if (++guard_counter_ >= guard_interval) {
-      guard_counter_ = 0;
-      halt = periodic_checks();
-    }
+    timed(times.guards, [&] {
+      if (check_finite) check_forces_finite(true);
+      if (++guard_counter_ >= guard_interval) {
+        guard_counter_ = 0;
+        halt = periodic_checks();
+      }
+    });
     const bool stop = !halt.empty() || (interrupt_ != nullptr && interrupt_->load(std::memory_order_relaxed) != 0);
     const bool more = s + 1 < n && !stop;
     const bool fused = more && !frame_due(state_.time + opt.h);
