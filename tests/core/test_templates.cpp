@@ -231,7 +231,8 @@ TEST(TemplateLimits, LargeSphereClumpRefusedUpFrontWithTheEstimate) {
 TEST(TemplateLimits, SpikeMeshBoundedOrRefusedBeforeItsIndexIsAllocated) {
   const TriangleMesh m = TriangleMesh::parse(kSpikeObj, "obj", "spike.obj");
   BuildOptions o;
-  const TemplatePtr t = build_template(solid_from_mesh(m, 16, "spike.obj", o), rock(), o);
+  // At dim 8 (0.8 s; dim 16 takes 4.6 s in Release, 32 s under ASan).
+  const TemplatePtr t = build_template(solid_from_mesh(m, 8, "spike.obj", o), rock(), o);
   EXPECT_GT(t->report().volume_error, 1e6);
   o.max_memory = 1e8;
   const SolidSource solid = solid_from_mesh(m, 16, "spike.obj", o);

@@ -85,14 +85,15 @@ def test_obj_indices_and_long_lines(rock, tmp_path):
 def test_spike_obj_bounded_or_refused_with_estimate(rock, tmp_path):
     # The 172-byte OBJ of issue 12: a unit cube with one vertex at z = 9e5 (17 GB before). Its
     # work is bounded by its size (the quality report samples the clump at most 256 times as
-    # often as the source; 360 MB, 3 s here): it is built, the report shows the clump's absurd
-    # volume, and a smaller max_memory refuses it up front with the estimate.
+    # often as the source; at the default dim 16, 360 MB and 5 s here): it is built, the report
+    # shows the clump's absurd volume, and a smaller max_memory refuses it up front with the
+    # estimate.
     p = tmp_path / "spike.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 900000\nv 0 1 1\n"
                  "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
     t0 = time.monotonic()
-    t = cd.Template.from_mesh(str(p), material=rock, progress=False)
-    assert time.monotonic() - t0 < 30
+    t = cd.Template.from_mesh(str(p), material=rock, dim=8, progress=False)  # 0.8 s (dim 16: 4.6 s)
+    assert time.monotonic() - t0 < 60  # minutes before the bound, and under ASan about 10 s
     assert t.report()["volume_error"] > 1e6
     with pytest.raises(ValueError, match=r"needs about .* GiB .* more than max_memory = 0.0931323 GiB"):
         cd.Template.from_mesh(str(p), material=rock, progress=False, max_memory=1e8)
