@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -43,6 +44,15 @@ class TempFile {
  private:
   std::string path_;
 };
+
+// The raw double at data[at] into x (any bits: NaN, inf, subnormal), at advanced past it;
+// nothing when fewer than 8 bytes are left.
+inline void take_double(const std::uint8_t* data, std::size_t size, std::size_t& at, double& x) {
+  if (size >= at + sizeof(double)) {
+    std::memcpy(&x, data + at, sizeof(double));
+    at += sizeof(double);
+  }
+}
 
 // Runs `body`; returns 0 when it returns or throws std::invalid_argument, aborts (a finding for
 // libFuzzer, a failure for the replay) on any other exception.

@@ -8,7 +8,6 @@
 //              bit 1: the surface algorithm instead of the medial one; bit 2: no cap on
 //              the number of spheres (else at most 8, which keeps the quality report short)
 //   the rest   one byte per voxel in C order, nonzero = occupied (missing bytes: empty)
-#include <cstring>
 #include <vector>
 
 #include "clumpdem/template_builder.hpp"
@@ -21,10 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t flags = data[3];
   std::size_t at = 4;
   double voxel_size = 1e-3 * (1 + (flags >> 2));
-  if ((flags & 1) && size >= at + sizeof(double)) {
-    std::memcpy(&voxel_size, data + at, sizeof(double));
-    at += sizeof(double);
-  }
+  if (flags & 1) fuzz::take_double(data, size, at, voxel_size);
   std::vector<std::uint8_t> occupied(static_cast<std::size_t>(nx) * ny * nz, 0);
   for (std::size_t i = 0; i < occupied.size() && at + i < size; ++i) occupied[i] = data[at + i] != 0;
   return fuzz::run("voxel_template", [&] {

@@ -9,7 +9,6 @@
 //   the rest   one bit per voxel in C order, least significant bit first, 1 = occupied
 //              (missing bits: empty)
 #include <cmath>
-#include <cstring>
 #include <vector>
 
 #include "clumpdem/template_builder.hpp"
@@ -21,17 +20,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int nx = data[0] % 17, ny = data[1] % 17, nz = data[2] % 17;
   const std::uint8_t flags = data[3];
   std::size_t at = 4;
-  auto raw_double = [&](double& x) {
-    if (size >= at + sizeof(double)) {
-      std::memcpy(&x, data + at, sizeof(double));
-      at += sizeof(double);
-    }
-  };
   double voxel_size = 1e-3 * (1 + (flags >> 2));
   Vec3 origin = Vec3::Zero();
-  if (flags & 1) raw_double(voxel_size);
+  if (flags & 1) fuzz::take_double(data, size, at, voxel_size);
   if (flags & 2)
-    for (int a = 0; a < 3; ++a) raw_double(origin[a]);
+    for (int a = 0; a < 3; ++a) fuzz::take_double(data, size, at, origin[a]);
   std::vector<std::uint8_t> occupied(static_cast<std::size_t>(nx) * ny * nz, 0);
   for (std::size_t i = 0; i < occupied.size() && at + i / 8 < size; ++i)
     occupied[i] = (data[at + i / 8] >> (i % 8)) & 1;

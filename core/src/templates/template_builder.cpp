@@ -102,7 +102,7 @@ class DiscCloud {
     double best = std::numeric_limits<double>::infinity();
     which = 0;
     visit(
-        q, [&](const Node& node) { return box_distance(q, node) - node.rho < best; },
+        q, [&](const Node& node, double box) { return box - node.rho < best; },
         [&](std::size_t i) {
           const double d = disc_distance(q, i);
           if (d < best) {
@@ -113,8 +113,6 @@ class DiscCloud {
     return best;
   }
 
-  const Vec3& normal(std::size_t i) const { return n_[i]; }
-
   // The surface normal near q: the mean of the sample normals within `radius` of q, weighted
   // by (1 - (d / radius)^2)^2 (on a smooth surface this interpolates between the samples,
   // where the nearest sample's normal alone is off by up to half the angle between samples);
@@ -122,7 +120,7 @@ class DiscCloud {
   Vec3 normal_near(const Vec3& q, double radius, std::size_t nearest_sample) const {
     Vec3 sum = Vec3::Zero();
     visit(
-        q, [&](const Node& node) { return box_distance(q, node) < radius; },
+        q, [radius](const Node&, double box) { return box < radius; },
         [&](std::size_t i) {
           const double d2 = (q - p_[i]).squaredNorm() / (radius * radius);
           if (d2 < 1.0) sum += (1.0 - d2) * (1.0 - d2) * n_[i];
@@ -170,24 +168,32 @@ class DiscCloud {
     build(child + 1, mid, end);
   }
 
-  // Depth first from the root through the nodes that `enter` accepts, the nearer child first;
-  // `fn` on every disc of an accepted leaf.
+  // Depth first from the root through the nodes that `enter(node, distance from q to its box)`
+  // accepts, the nearer child first; `fn` on every disc of an accepted leaf. Each box distance
+  // is computed once, when its node is pushed.
   template <typename Enter, typename Fn>
   void visit(const Vec3& q, Enter&& enter, Fn&& fn) const {
     if (nodes_.empty()) return;
-    std::size_t stack[128];  // the depth is log2(samples / kLeaf) + 1 <= 64
+    struct Pending {
+      std::size_t node;
+      double distance;
+    };
+    Pending stack[128];  // the depth is log2(samples / kLeaf) + 1 <= 64
     std::size_t top = 0;
-    stack[top++] = 0;
+    stack[top++] = {0, box_distance(q, nodes_[0])};
     while (top > 0) {
-      const Node& node = nodes_[stack[--top]];
-      if (!enter(node)) continue;
+      const Pending at = stack[--top];
+      const Node& node = nodes_[at.node];
+      if (!enter(node, at.distance)) continue;
       if (node.child == 0) {
         for (std::size_t k = node.begin; k < node.end; ++k) fn(order_[k]);
         continue;
       }
-      const bool left_first = box_distance(q, nodes_[node.child]) <= box_distance(q, nodes_[node.child + 1]);
-      stack[top++] = node.child + (left_first ? 1 : 0);
-      stack[top++] = node.child + (left_first ? 0 : 1);
+      const Pending left{node.child, box_distance(q, nodes_[node.child])};
+      const Pending right{node.child + 1, box_distance(q, nodes_[node.child + 1])};
+      const bool left_first = left.distance <= right.distance;
+      stack[top++] = left_first ? right : left;
+      stack[top++] = left_first ? left : right;
     }
   }
 

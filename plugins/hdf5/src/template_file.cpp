@@ -321,7 +321,6 @@ TemplatePtr load_template(const std::string& path) {
              "(superblock 2 or 3), whose checksums let a damaged file be refused before it is decoded; convert a "
              "template file you trust (format_version 1 or 2) with: python tools/upgrade_template.py OLD NEW");
   }
-  if (H5Fis_hdf5(path.c_str()) <= 0) rd.bad("not an HDF5 file, or corrupt");
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) rd.bad("cannot open the file");
   const hid_t root = file.get();
