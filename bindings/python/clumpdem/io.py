@@ -240,6 +240,7 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
     # slice as over the stack), so that the reader holds 2 bytes per voxel (the slices, then the
     # volume) and one slice decoded at up to 4 bytes per pixel: max_bytes bounds that sum.
     planes = []  # boolean, rows = y, columns = x
+    held = 0  # voxels in planes
     for p in paths:
         p = _existing(p)
         # The file is read whole (bounded by max_bytes) and decoded from memory, so that a length
@@ -252,15 +253,15 @@ def read_slices(paths, threshold=None, invert: bool = False, max_bytes: int | No
             with Image.open(_BytesIO(data), formats=SLICE_FORMATS) as im:
                 for page in ImageSequence.Iterator(im):
                     w, h = page.size
-                    held = sum(pl.size for pl in planes) + w * h
                     _check_size(p, f"the slices up to this one ({len(planes) + 1} planes of up to {w} x {h} pixels)",
-                                2 * held + 4 * w * h, max_bytes)
+                                2 * (held + w * h) + 4 * w * h, max_bytes)
                     a = np.asarray(page.convert("F") if page.mode not in ("1", "L", "I;16", "I", "F") else page)
                     if a.ndim != 2:
                         raise ValueError(f"slice '{p}' is not a 2-D grey image")
                     if planes and a.shape != planes[0].shape:
                         raise ValueError(f"slices differ in size: {sorted({planes[0].shape, a.shape})} ('{p}')")
                     planes.append(_occupied(a, threshold, invert))
+                    held += a.size
                     del a
         except ValueError as e:
             msg = str(e)
