@@ -199,9 +199,8 @@ const char* kSpikeObj =
 TEST(TemplateLimits, LargeSphereClumpRefusedUpFrontWithTheEstimate) {
   const Shape s = Shape::sphere(0.01);
   BuildOptions o;
-  const auto t0 = std::chrono::steady_clock::now();
+  // Refused before anything is allocated: the message carries the estimate, not a bad_alloc.
   const std::string msg = invalid_message([&] { solid_from_shape(s, 1024, o); });
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
   EXPECT_NE(msg.find("1024 x 1024 x 1024 voxel grid"), std::string::npos) << msg;
   EXPECT_NE(msg.find("more than max_memory = 2 GiB"), std::string::npos) << msg;
   // The estimate in the message is the function's.

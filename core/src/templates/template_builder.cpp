@@ -132,10 +132,10 @@ class DiscCloud {
  private:
   static constexpr std::size_t kLeaf = 8;
   struct Node {
-    Vec3 lo, hi;                        // box of the disc centres below
-    double rho = 0.0;                   // largest disc radius below
-    std::size_t begin = 0, end = 0;     // the discs below: order_[begin, end)
-    std::size_t child = 0;              // children child, child + 1; 0 for a leaf
+    Vec3 lo, hi;                     // box of the disc centres below
+    double rho = 0.0;                // largest disc radius below
+    std::size_t begin = 0, end = 0;  // the discs below: order_[begin, end)
+    std::size_t child = 0;           // children child, child + 1; 0 for a leaf
   };
 
   void build(std::size_t at, std::size_t begin, std::size_t end) {

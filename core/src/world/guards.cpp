@@ -293,10 +293,11 @@ std::string World::periodic_checks() {
          << " (more than overlap_warning = " << overlap_warning << "); ";
       const double step = overlap_warning * r / approach;
       if (approach > 0.0 && step < dt())
-        os << "approach speed " << approach << " m/s: dt <= " << step << " s keeps the overlap's growth per step under that";
+        os << "approach speed " << approach << " m/s: dt <= " << step
+           << " s keeps the overlap's growth per step under that";
       else
-        os << (approach > 0.0 ? "approaching" : "separating") << " at " << std::abs(approach) << " m/s, so the time step ("
-           << dt() << " s) is not the cause: the contact is soft for its load";
+        os << (approach > 0.0 ? "approaching" : "separating") << " at " << std::abs(approach)
+           << " m/s, so the time step (" << dt() << " s) is not the cause: the contact is soft for its load";
       warn(os.str());
     };
     for (std::size_t k = 0; k < state_.sphere_pairs.size(); ++k) {

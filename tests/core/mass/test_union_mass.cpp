@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -367,8 +366,8 @@ TEST(UnionMass, DeterministicRepeatedCalls) {
 }
 
 // The paper's kind of clump: ~1600 spheres of radius 1/16 of the body's diameter filling a
-// sphere (centres on a 16^3 grid). Timings at accuracy 3, 5, 7 are printed.
-TEST(UnionMass, PaperSizedClumpTimingAndBounds) {
+// sphere (centres on a 16^3 grid), at accuracy 3, 5, 7.
+TEST(UnionMass, PaperSizedClumpCostAndBounds) {
   const double big = 0.03;               // body radius, m (the paper's bodies)
   const double r = big / 8.0;            // member radius
   const double step = 2.0 * big / 16.0;  // dim = 16 grid
@@ -386,20 +385,16 @@ TEST(UnionMass, PaperSizedClumpTimingAndBounds) {
   note("paper_clump_spheres", static_cast<double>(c.size()));
   ASSERT_GT(c.size(), 1400u);
   ASSERT_LT(c.size(), 1900u);
-  double t7 = 0.0;
   UnionMassProperties prev;
   for (int h : {3, 5, 7}) {
-    const auto t0 = std::chrono::steady_clock::now();
     const UnionMassProperties um = union_mass_properties(c, rr, 500.0, h);
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (h == 7) t7 = dt;
     Vec3 m;
     Mat3 ax;
     um.value.principal(m, ax);
     std::printf(
-        "  [paper clump h=%d] %.3f s, cells %ld, mass %.6e kg (rel bound %.2e), |com| %.2e m "
+        "  [paper clump h=%d] cells %ld, mass %.6e kg (rel bound %.2e), |com| %.2e m "
         "(bound %.2e), principal (%.6e, %.6e, %.6e) (component bound %.2e)\n",
-        h, dt, um.cells, um.value.mass, um.mass_error_bound / um.value.mass, um.value.center_of_mass.norm(),
+        h, um.cells, um.value.mass, um.mass_error_bound / um.value.mass, um.value.center_of_mass.norm(),
         um.center_of_mass_error_bound, m[0], m[1], m[2], um.inertia_error_bound);
     if (h > 3) {
       // The finer estimate lies within both bounds of the coarser one.
@@ -410,10 +405,10 @@ TEST(UnionMass, PaperSizedClumpTimingAndBounds) {
     }
     prev = um;
   }
-  note("paper_clump_seconds_h7", t7);
-#ifdef NDEBUG
-  EXPECT_LT(t7, 5.0);
-#endif
+  // The cost, as the leaf cells evaluated (deterministic; 265,392 when written; the seconds are
+  // measured by benchmarks/shapes.cpp).
+  note("paper_clump_cells_h7", static_cast<double>(prev.cells));
+  EXPECT_LT(prev.cells, 300000);
 }
 
 TEST(UnionMass, BadInput) {

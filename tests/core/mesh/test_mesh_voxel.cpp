@@ -1,6 +1,5 @@
 // TriangleMesh::voxelize (grid geometry, exact occupancy where rays run through vertices, edges
 // and faces, convergence) and surface_samples; timings on a 20k-triangle mesh.
-#include <chrono>
 #include <cstdio>
 
 #include "mesh_fixtures.hpp"
@@ -205,29 +204,18 @@ TEST(MeshSamples, SphereSamplesAreSpacedAndIntegrateExactly) {
   expect_invalid([&] { m.surface_samples(1e-9); }, {"too small"});
 }
 
-TEST(MeshPerformance, TwentyThousandTriangles) {
+// Large meshes are checked and voxelised correctly; how fast is measured by the shapes benchmark
+// (benchmarks/shapes.cpp, figures in docs/performance.md), not here.
+TEST(MeshLarge, TwentyThousandTriangles) {
   const TriangleMesh m = transformed(icosphere(5, 0.01), some_rotation(), Vec3(0.5, 0.25, -1.0));
   ASSERT_EQ(m.triangles.size(), 20480u);
-  using clock = std::chrono::steady_clock;
-  auto t0 = clock::now();
   m.check_closed();
-  auto t1 = clock::now();
   const VoxelGrid g = m.voxelize(64);
-  auto t2 = clock::now();
-  const double check_s = std::chrono::duration<double>(t1 - t0).count();
-  const double voxel_s = std::chrono::duration<double>(t2 - t1).count();
-  std::printf("  20480 triangles: check_closed %.3f s, voxelize(64) %.3f s (including its check_closed)\n", check_s,
-              voxel_s);
-  EXPECT_LT(check_s, 1.0);
-  EXPECT_LT(voxel_s, 2.0);
   EXPECT_NEAR(g.volume(), m.volume(), 0.01 * m.volume());
 
   // A flat-faced mesh with many coplanar neighbours (exact predicates on the slow path).
-  const TriangleMesh flat = polycube([](int, int, int) { return true; }, 30);  // 21600 triangles
-  t0 = clock::now();
+  const TriangleMesh flat = polycube([](int, int, int) { return true; }, 30);
+  EXPECT_EQ(flat.triangles.size(), 21600u);
   flat.check_closed();
-  t1 = clock::now();
-  std::printf("  %zu-triangle subdivided cube: check_closed %.3f s\n", flat.triangles.size(),
-              std::chrono::duration<double>(t1 - t0).count());
-  EXPECT_LT(std::chrono::duration<double>(t1 - t0).count(), 2.0);
+  EXPECT_NEAR(flat.volume(), 30.0 * 30.0 * 30.0, 1e-9);
 }

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -364,16 +363,13 @@ TEST(Placement, OddImages) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Speed: a dim = 64 image in a few seconds at most (Release).
+// A dim = 64 image with both algorithms (how fast: benchmarks/shapes.cpp, docs/performance.md).
 
-TEST(Placement, Dim64InAFewSeconds) {
+TEST(Placement, Dim64) {
   const VoxelGrid g = Shape::sphere(0.03).voxelize(64);
   for (Alg a : {Alg::medial, Alg::surface}) {
-    const auto t0 = std::chrono::steady_clock::now();
     const SpherePacking p = place_spheres(g, opts(a, 30.0));
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LT(dt, 10.0) << name(a);
-    note(std::string("sphere dim 64 ") + name(a) + " R=30: seconds", dt);
+    EXPECT_GT(p.radii.size(), 1u) << name(a);
     note(std::string("sphere dim 64 ") + name(a) + " R=30: spheres", static_cast<double>(p.radii.size()));
   }
 }
