@@ -17,6 +17,7 @@ set(CLUMPDEM_WORLD_SOURCES
   src/world/neighbor_lists.cpp
   src/world/contact_partition.cpp
   src/world/contact_pass.cpp
+  src/world/mesh_walls.cpp
   src/world/output.cpp
   src/world/queries.cpp
   src/world/guards.cpp

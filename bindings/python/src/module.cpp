@@ -55,8 +55,9 @@ py::array_t<T> to_array_1d(const std::vector<T>& v) {
 }
 
 // (n x 3) array-like to centres; clear error on a wrong shape.
-std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 2 || a.shape(1) != 3) fail("sphere centres must be an (n, 3) array (got ", a.ndim(), " dimensions)");
+std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
+                            const char* what = "sphere centres") {
+  if (!a || a.ndim() != 2 || a.shape(1) != 3) fail(what, " must be an (n, 3) array (got ", a ? a.ndim() : 0, " dimensions)");
   std::vector<Vec3> out(a.shape(0));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
   return out;
@@ -731,6 +732,49 @@ PYBIND11_MODULE(_core, m) {
            "docs/method.md \"Contact sub-models\"). A keyword given as None takes its default.")
       .def("add_plane", &World::add_plane, py::kw_only(), py::arg("point"), py::arg("normal"), py::arg("material"))
       .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
+      .def(
+          "add_mesh",
+          [](World& w, std::optional<std::string> path, std::optional<py::array> vertices,
+             std::optional<py::array> triangles, const Material& material, double scale, Vec3 position,
+             Quat orientation, bool one_sided) {
+            TriangleMesh mesh;
+            if (path) {
+              if (vertices || triangles) fail("add_mesh takes a path or vertices= and triangles=, not both");
+              mesh = TriangleMesh::read(*path);
+            } else {
+              if (!vertices || !triangles) fail("add_mesh needs a path, or both vertices= and triangles=");
+              mesh.vertices = to_points(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*vertices),
+                                        "mesh vertices");
+              const auto t = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(*triangles);
+              if (!t || t.ndim() != 2 || t.shape(1) != 3) fail("mesh triangles must be an (n, 3) integer array");
+              for (py::ssize_t i = 0; i < t.shape(0); ++i) {
+                std::array<int, 3> tri{};
+                for (int k = 0; k < 3; ++k) {
+                  const std::int64_t v = t.at(i, k);
+                  if (v < 0 || v >= static_cast<std::int64_t>(mesh.vertices.size()))
+                    fail("mesh triangle ", i, " has vertex index ", v, " out of range [0, ", mesh.vertices.size(), ")");
+                  tri[k] = static_cast<int>(v);
+                }
+                mesh.triangles.push_back(tri);
+              }
+            }
+            return w.add_mesh(mesh, material, scale, position, orientation, one_sided);
+          },
+          py::arg("path") = py::none(), py::kw_only(), py::arg("vertices") = py::none(),
+          py::arg("triangles") = py::none(), py::arg("material"), py::arg("scale") = 1.0,
+          py::arg("position") = Vec3::Zero(), py::arg("orientation") = quat_identity(), py::arg("one_sided") = false,
+          "A triangle-mesh wall from an STL (ASCII or binary) or OBJ file, or from vertices (n, 3) and "
+          "triangles (m, 3); vertices times scale, in a frame at position with orientation (w, x, y, z). "
+          "Open surfaces allowed; two-sided unless one_sided (contacts only on the side of the triangles' "
+          "normals). Returns the wall id (docs/python-api.md \"Walls\").")
+      .def_property_readonly("n_walls", &World::n_walls, "walls (planes and meshes) in the world")
+      .def(
+          "wall_force", [](const World& w, int wall) { return w.wall_force(wall); }, py::arg("wall"),
+          "total contact force on the wall at the last evaluation, N")
+      .def(
+          "wall_torque", [](const World& w, int wall, Vec3 about) { return w.wall_torque(wall, about); },
+          py::arg("wall"), py::kw_only(), py::arg("about") = Vec3::Zero(),
+          "torque of the contact forces (and contact couples) on the wall about a point, N m")
       .def(
           "add_body",
           [](World& w, const std::shared_ptr<Template>& t, Vec3 position, Quat orientation, Vec3 velocity,

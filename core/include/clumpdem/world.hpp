@@ -15,6 +15,8 @@
 
 #include "clumpdem/broadphase.hpp"
 #include "clumpdem/material.hpp"
+#include "clumpdem/mesh.hpp"
+#include "clumpdem/mesh_midphase.hpp"
 #include "clumpdem/template.hpp"
 #include "clumpdem/types.hpp"
 #include "clumpdem/world_data.hpp"
@@ -26,7 +28,7 @@ namespace clumpdem {
 struct ContactRecord {
   int body_a, body_b;      // body indices; body_b = -1 for a wall contact
   int sphere_a, sphere_b;  // member indices within the bodies; sphere_b = -1 for a wall
-  int wall;                // wall index, or -1 for a sphere-sphere contact
+  int wall;                // wall id, or -1 for a sphere-sphere contact
   Vec3 point;              // contact point, m
   Vec3 normal;             // unit normal pointing into body_a (from the contact to a's sphere)
   double overlap;          // m
@@ -77,10 +79,21 @@ class World {
   // Contact parameters of a material pair (order irrelevant); replaces an earlier setting.
   // The interaction is validated here (Interaction::validate()).
   void set_interaction(const Material& a, const Material& b, const Interaction& interaction);
-  // A plane through `point` with inward `normal` (normalised here). Returns the wall index.
+  // A plane through `point` with inward `normal` (normalised here). Returns the wall id (planes,
+  // boxes and meshes are numbered together in the order they are added, from 0).
   int add_plane(const Vec3& point, const Vec3& normal, const Material& material);
-  // Six inward-facing planes bounding lower <= x <= upper. Returns the first wall index.
+  // Six inward-facing planes bounding lower <= x <= upper (ids in the order -x, +x, -y, +y,
+  // -z, +z faces). Returns the first wall id.
   int add_box(const Vec3& lower, const Vec3& upper, const Material& material);
+  // A triangle-mesh wall (docs/method.md "Mesh walls"): the mesh's vertices times `scale`, in a
+  // frame at `position` with `orientation` ((w, x, y, z), normalised here). The surface may be
+  // open; contacts are two-sided, or with one_sided only on the side of the triangles' normals
+  // ((b - a) x (c - a)). `midphase` finds the triangles near a sphere (the brute-force twin when
+  // null; the Python module passes Bullet's tree). Returns the wall id. Bodies already in the
+  // scene are not checked against it (an overlap is reported at the first step).
+  int add_mesh(const TriangleMesh& mesh, const Material& material, double scale = 1.0,
+               const Vec3& position = Vec3::Zero(), const Quat& orientation = quat_identity(), bool one_sided = false,
+               std::shared_ptr<MeshMidphase> midphase = nullptr);
   // A body at centre of mass `position` (m) with the principal frame at `orientation`
   // ((w, x, y, z), normalised here), velocity (m/s) and angular velocity (rad/s, world frame).
   // Returns the body index.
@@ -208,7 +221,17 @@ class World {
   const std::vector<int>& body_template() const { return model_.body_template; }  // (N), index into templates()
   const std::vector<TemplatePtr>& templates() const { return model_.templates; }
   const std::vector<Material>& materials() const { return model_.materials; }
-  const std::vector<Wall>& walls() const { return model_.walls; }
+  const std::vector<Wall>& walls() const { return model_.walls; }  // the planes
+  const std::vector<MeshWall>& meshes() const { return model_.meshes; }
+  int n_walls() const { return model_.n_walls(); }
+  // The wall ids of the planes (walls()[k] has id plane_wall_ids()[k]) and of the meshes.
+  const std::vector<int>& plane_wall_ids() const { return model_.plane_wall_id; }
+  const std::vector<int>& mesh_wall_ids() const { return model_.mesh_wall_id; }
+  // The total contact force on a wall (the opposite of the forces its contacts put on the
+  // spheres) at the last evaluation, N; its torque about `about`, N m (the contact couples of
+  // rolling and twisting resistance included).
+  Vec3 wall_force(int wall) const;
+  Vec3 wall_torque(int wall, const Vec3& about) const;
   // Interactions set so far, keyed by (material index, material index), first <= second.
   const std::map<std::pair<int, int>, Interaction>& interactions() const { return model_.interactions; }
   // World-space member spheres: (n_spheres x 3) m, (n_spheres) m, owning body.

@@ -5,13 +5,16 @@
 // they change. Writers receive the model and the state.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "clumpdem/material.hpp"
+#include "clumpdem/mesh_midphase.hpp"
 #include "clumpdem/pair_law.hpp"
 #include "clumpdem/sphere_tree.hpp"
 #include "clumpdem/template.hpp"
@@ -24,6 +27,26 @@ struct Wall {
   Vec3 point;    // m
   Vec3 normal;   // unit, pointing into the allowed region
   int material;  // index into World::materials()
+};
+
+// A triangle-mesh wall (World::add_mesh): the triangles in the mesh's own frame, that frame's
+// pose, and the topology the contact rule reads (docs/method.md "Mesh walls"). Open surfaces
+// are allowed; contacts are two-sided unless one_sided (then only on the side of the normals,
+// (b - a) x (c - a) for a triangle (a, b, c)).
+struct MeshWall {
+  std::vector<Vec3> vertices;  // mesh frame, m
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<Vec3> normals;                  // per triangle, unit, mesh frame
+  std::vector<std::array<int, 3>> tri_edge;   // per triangle: the edges (a, b), (b, c), (c, a)
+  std::vector<std::array<int, 2>> edge_vertex;  // per edge: its two vertices
+  std::vector<int> edge_tri_first, edge_tri;    // per edge: its triangles (CSR)
+  std::vector<int> vertex_tri_first, vertex_tri;  // per vertex: its triangles (CSR)
+  Vec3 position = Vec3::Zero();   // the mesh frame's origin in the world, m
+  Quat orientation = quat_identity();  // and its orientation, (w, x, y, z)
+  int material = 0;
+  bool one_sided = false;
+  double tolerance = 0.0;  // m: coplanarity and coincidence, 1e-9 x the mesh's bounding-box diagonal
+  std::shared_ptr<const MeshMidphase> midphase;
 };
 
 // Per template: the midphase tree over its members (body frame), and for each member the
@@ -55,8 +78,13 @@ struct WorldModel {
   std::vector<TemplateMidphase> template_midphase;
   std::vector<double> template_center_radius;  // per template: largest |member centre|, m
 
-  std::vector<Wall> walls;
-  std::vector<double> wall_data;  // per wall: point, normal, 2 unused (the vector kernels' layout)
+  std::vector<Wall> walls;  // the planes
+  std::vector<double> wall_data;  // per plane: point, normal, 2 unused (the vector kernels' layout)
+  std::vector<MeshWall> meshes;
+  // Wall ids (what add_plane, add_box and add_mesh return, ContactRecord::wall) count planes and
+  // meshes together in the order they were added: per plane and per mesh its id.
+  std::vector<int> plane_wall_id, mesh_wall_id;
+  int n_walls() const { return static_cast<int>(plane_wall_id.size() + mesh_wall_id.size()); }
 
   // Per body: template, first member sphere, 1 / mass, 1 / I1 (used if isotropic), whether it
   // is isotropic (I1 = I2 = I3), and whether it is one sphere centred at its COM (the fast
@@ -110,6 +138,27 @@ struct PairList {
   void replace_keys(std::vector<std::uint64_t>& keys);
 };
 
+// Sphere-mesh candidates (neighbour lists, at rebuilds): per (sphere << 32) | mesh key, sorted,
+// the triangles within the skin, sorted: triangle[first[k] .. first[k + 1]).
+struct MeshCandidates {
+  std::vector<std::uint64_t> key;
+  std::vector<long> first{0};
+  std::vector<int> triangle;
+  std::size_t size() const { return key.size(); }
+};
+
+// The contacts of spheres with mesh walls at the last evaluation, in key order; a key
+// ((sphere << 32) | mesh) may have several (a sphere in a corner), each with its own history
+// (carried from step to step by the nearest normal, so across the triangles' seams). `list`
+// holds the key, history and forces as for the planes; beside it the world-frame normal (from
+// the mesh to the sphere), the contact point and the overlap.
+struct MeshContacts {
+  PairList list;
+  std::vector<Vec3> normal, point;
+  std::vector<double> overlap;
+  std::size_t size() const { return list.size(); }
+};
+
 // What a step advances: time, the bodies' poses and momenta, the forces at the current time,
 // the member spheres' centres, and the contact history.
 struct WorldState {
@@ -128,6 +177,8 @@ struct WorldState {
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity, contact_angular_velocity;
   PairList sphere_pairs, wall_pairs;
+  MeshCandidates mesh_candidates;
+  MeshContacts mesh_contacts;
 
   // w = R (R^T L / I~), derived from L and q: computed when asked for, not every step; empty
   // (not held) from the start of a step until asked for again.

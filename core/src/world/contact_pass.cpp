@@ -97,8 +97,87 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     return pair_key(model.sphere_body[key_first(key)], model.sphere_body[key_second(key)]);
   };
   auto group_of_wall = [&](std::uint64_t key) {
-    return pair_key(model.sphere_body[key_first(key)], -1 - key_second(key));
+    return pair_key(model.sphere_body[key_first(key)], -1 - model.plane_wall_id[key_second(key)]);
   };
+  auto group_of_mesh = [&](std::uint64_t key) {
+    return pair_key(model.sphere_body[key_first(key)], -1 - model.mesh_wall_id[key_second(key)]);
+  };
+
+  // Mesh walls: this evaluation's contacts from the candidate triangles (mesh_hits(), serial,
+  // in key order), each taking the history of the last evaluation's contact of the same sphere
+  // and mesh whose normal is nearest (within 60 degrees): a contact keeps its history as it
+  // passes from one triangle to the next. Only touching contacts are kept (JKR: and those held
+  // in tension).
+  MeshContacts& mc = state.mesh_contacts;
+  if (!model.meshes.empty() || mc.size() > 0) {
+    using detail::scalar::lanes;
+    using detail::scalar::vec;
+    MeshContacts next;
+    next.list.extended = model.extended;
+    const MeshCandidates& cand = state.mesh_candidates;
+    std::vector<MeshHit> hits;
+    std::vector<int> match;
+    std::vector<std::uint8_t> taken;
+    std::size_t old = 0;
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      const std::uint64_t key = cand.key[k];
+      const int s = key_first(key), mi = key_second(key), body = model.sphere_body[s];
+      while (old < mc.size() && mc.list.key[old] < key) ++old;
+      std::size_t old_end = old;
+      while (old_end < mc.size() && mc.list.key[old_end] == key) ++old_end;
+      const MeshWall& m = model.meshes[mi];
+      const Mat3 rot = quat_to_matrix(m.orientation);
+      const double rs = model.sphere_radius[s];
+      mesh_hits(m, rot.transpose() * (state.sphere_position[s] - m.position), rs + (model.jkr ? model.jkr_reach : 0.0),
+                &cand.triangle[cand.first[k]], static_cast<int>(cand.first[k + 1] - cand.first[k]), hits);
+      // Greedy: the pair (hit, old contact) of largest normal dot product first.
+      std::vector<Vec3> normals;
+      for (const MeshHit& hit : hits) normals.push_back(rot * hit.normal);
+      match.assign(hits.size(), -1);
+      taken.assign(old_end - old, 0);
+      for (;;) {
+        double best = 0.5;
+        int bi = -1, bj = -1;
+        for (std::size_t i = 0; i < hits.size(); ++i)
+          for (std::size_t j = old; j < old_end; ++j)
+            if (match[i] < 0 && !taken[j - old] && normals[i].dot(mc.normal[j]) > best) {
+              best = normals[i].dot(mc.normal[j]);
+              bi = static_cast<int>(i), bj = static_cast<int>(j);
+            }
+        if (bi < 0) break;
+        match[bi] = bj;
+        taken[bj - old] = 1;
+      }
+      for (std::size_t i = 0; i < hits.size(); ++i) {
+        const Vec3& n = normals[i];
+        const double overlap = rs - hits[i].distance;
+        const int j = match[i];
+        const bool before = j >= 0 && mc.list.touching[j];
+        if (!(overlap > 0.0) && !(model.jkr && before && held_in_tension(model.sphere_material[s], m.material, overlap, rs)))
+          continue;
+        if (opt.filter_buried && !model.body_plain_sphere[body] &&
+            buried(model, state, body, s - model.body_first_sphere[body], state.sphere_position[s] - rs * n))
+          continue;
+        PairList& l = next.list;
+        l.key.push_back(key);
+        l.xi.push_back(j >= 0 ? mc.list.xi[j] : Vec3::Zero());
+        l.force.push_back(Vec3::Zero());
+        l.touching.push_back(before);
+        if (l.extended) {
+          const bool carried = j >= 0 && mc.list.extended;
+          l.rolling.push_back(carried ? mc.list.rolling[j] : Vec3::Zero());
+          l.twisting.push_back(carried ? mc.list.twisting[j] : 0.0);
+          l.couple.push_back(Vec3::Zero());
+          l.twisting_couple.push_back(Vec3::Zero());
+          l.cohesion.push_back(0.0);
+        }
+        next.normal.push_back(n);
+        next.point.push_back(vec(Asm::wall_point(lanes(state.sphere_position[s]), rs, overlap, lanes(n))));
+        next.overlap.push_back(overlap);
+      }
+    }
+    mc = std::move(next);
+  }
 
   // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as
   // one contact of the summed normal stiffness, 2 zeta sqrt(m* sum S), shared in proportion to
@@ -114,6 +193,10 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     for (std::uint64_t key : state.wall_pairs.key)
       if (wall_contact(key, overlap, false))
         work.group_stiffness[group_of_wall(key)] += std::sqrt(model.sphere_radius[key_first(key)] * overlap);
+    for (std::size_t k = 0; k < mc.size(); ++k)
+      if (mc.overlap[k] > 0.0)
+        work.group_stiffness[group_of_mesh(mc.list.key[k])] +=
+            std::sqrt(model.sphere_radius[key_first(mc.list.key[k])] * mc.overlap[k]);
   }
   auto damping_share = [&](std::uint64_t group, double r_star, double overlap) {
     return opt.body_pair_damping ? std::sqrt(std::sqrt(r_star * overlap) / work.group_stiffness.find(group)->second)
@@ -448,6 +531,23 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       for (; q < w1; ++q) scalar_wall(q);
     }
   }  // the parallel region
+
+  // Mesh contacts, serially after every body's pair and plane terms: the wall is the "i" side
+  // as for a plane, n its contact normal.
+  for (std::size_t k = 0; k < mc.size(); ++k) {
+    const std::uint64_t key = mc.list.key[k];
+    const int s = key_first(key), body = model.sphere_body[s];
+    const double rs = model.sphere_radius[s];
+    const PairLaw& law = model.pair_law(model.sphere_material[s], model.meshes[key_second(key)].material);
+    const double share = mc.overlap[k] > 0.0 ? damping_share(group_of_mesh(key), rs, mc.overlap[k]) : 1.0;
+    const Body sphere = side(body, rs, law.extended);
+    scalar_law(mc.list, static_cast<long>(k), law, true, sphere, sphere, mc.overlap[k], mc.normal[k], mc.point[k], rs,
+               share);
+    const Vec3& f = mc.list.force[k];
+    state.force[body] += f;
+    state.torque[body] += (mc.point[k] - state.position[body]).cross(f);
+    if (law.extended) state.torque[body] += mc.list.couple[k];
+  }
   state.forces_cleared = false;
 }
 

@@ -228,8 +228,23 @@ void World::check_initial_overlaps() {
     const int s = key_first(state_.wall_pairs.key[k]), wi = key_second(state_.wall_pairs.key[k]);
     const Wall& w = model_.walls[wi];
     const double r = model_.sphere_radius[s];
-    consider(r - (state_.sphere_position[s] - w.point).dot(w.normal), r,
-             [&] { return "body " + std::to_string(model_.sphere_body[s]) + " and wall " + std::to_string(wi); });
+    consider(r - (state_.sphere_position[s] - w.point).dot(w.normal), r, [&] {
+      return "body " + std::to_string(model_.sphere_body[s]) + " and wall " + std::to_string(model_.plane_wall_id[wi]);
+    });
+  }
+  // Mesh walls: the contacts the contact rule would make (stages::mesh_hits()).
+  const MeshCandidates& mc = state_.mesh_candidates;
+  std::vector<stages::MeshHit> hits;
+  for (std::size_t k = 0; k < mc.size(); ++k) {
+    const int s = key_first(mc.key[k]), mi = key_second(mc.key[k]);
+    const MeshWall& m = model_.meshes[mi];
+    const double r = model_.sphere_radius[s];
+    stages::mesh_hits(m, quat_to_matrix(m.orientation).transpose() * (state_.sphere_position[s] - m.position), r,
+                      &mc.triangle[mc.first[k]], static_cast<int>(mc.first[k + 1] - mc.first[k]), hits);
+    for (const stages::MeshHit& hit : hits)
+      consider(r - hit.distance, r, [&] {
+        return "body " + std::to_string(model_.sphere_body[s]) + " and wall " + std::to_string(model_.mesh_wall_id[mi]);
+      });
   }
   if (count == 0) return;
   std::ostringstream os;
@@ -321,7 +336,17 @@ std::string World::periodic_checks() {
       const Wall& w = model_.walls[wi];
       report(key | 0x8000000000000000ull, model_.sphere_radius[s] - (state_.sphere_position[s] - w.point).dot(w.normal),
              model_.sphere_radius[s], -state_.contact_velocity[a].dot(w.normal),
-             "body " + std::to_string(a) + " and wall " + std::to_string(wi), "the radius");
+             "body " + std::to_string(a) + " and wall " + std::to_string(model_.plane_wall_id[wi]), "the radius");
+    }
+    // Mesh contacts: keyed apart by the top two bits.
+    const MeshContacts& mc = state_.mesh_contacts;
+    for (std::size_t k = 0; k < mc.size(); ++k) {
+      const std::uint64_t key = mc.list.key[k];
+      const int s = key_first(key), a = model_.sphere_body[s];
+      report(key | 0xc000000000000000ull, mc.overlap[k], model_.sphere_radius[s],
+             -state_.contact_velocity[a].dot(mc.normal[k]),
+             "body " + std::to_string(a) + " and wall " + std::to_string(model_.mesh_wall_id[key_second(key)]),
+             "the radius");
     }
   }
   if (domain_set_) {

@@ -314,6 +314,7 @@ void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace
   sort_keys(wall_keys, model.n_spheres(), bucket);
   std::vector<int>().swap(bucket);
   state.wall_pairs.replace_keys(wall_keys);
+  build_mesh_candidates(model, state, sk);
   build_pair_blocks(model, state, work, threads);
   work.contact_ranges = 0;  // the contact partition follows the new lists when next needed
 

@@ -1,4 +1,5 @@
 // Queries of the state: energies, the active contacts, the state hash.
+#include "clumpdem/error.hpp"
 #include "clumpdem/world.hpp"
 #include "world/stages.hpp"
 
@@ -22,7 +23,7 @@ std::uint64_t World::state_hash() const {
   add_all(state_.orientation);
   add_all(state_.velocity);
   add_all(state_.angular_momentum);
-  for (const PairList* l : {&state_.sphere_pairs, &state_.wall_pairs}) {
+  for (const PairList* l : {&state_.sphere_pairs, &state_.wall_pairs, &state_.mesh_contacts.list}) {
     add_all(l->key);
     add_all(l->touching);
     add_all(l->xi);
@@ -55,6 +56,7 @@ std::vector<ContactRecord> World::contacts() const {
   std::size_t n_touching = 0;
   for (std::uint8_t t : state_.sphere_pairs.touching) n_touching += t != 0;
   for (std::uint8_t t : state_.wall_pairs.touching) n_touching += t != 0;
+  n_touching += state_.mesh_contacts.size();
   std::vector<ContactRecord> out;
   out.reserve(n_touching);
   for (std::size_t k = 0; k < state_.sphere_pairs.size(); ++k) {
@@ -82,15 +84,45 @@ std::vector<ContactRecord> World::contacts() const {
     const Wall& wall = model_.walls[w];
     const double overlap = model_.sphere_radius[s] - (state_.sphere_position[s] - wall.point).dot(wall.normal);
     const Vec3 point = state_.sphere_position[s] - (model_.sphere_radius[s] - 0.5 * overlap) * wall.normal;
-    out.push_back(ContactRecord{a, -1, s - model_.body_first_sphere[a], -1, w, point, wall.normal, overlap,
-                                state_.wall_pairs.force[k]});
+    out.push_back(ContactRecord{a, -1, s - model_.body_first_sphere[a], -1, model_.plane_wall_id[w], point,
+                                wall.normal, overlap, state_.wall_pairs.force[k]});
     if (state_.wall_pairs.extended) {
       out.back().rolling_torque = state_.wall_pairs.couple[k] - state_.wall_pairs.twisting_couple[k];
       out.back().twisting_torque = state_.wall_pairs.twisting_couple[k];
       out.back().cohesion_force = state_.wall_pairs.cohesion[k];
     }
   }
+  // Mesh contacts: as evaluated (every one kept touches).
+  const MeshContacts& mc = state_.mesh_contacts;
+  for (std::size_t k = 0; k < mc.size(); ++k) {
+    const int s = key_first(mc.list.key[k]), m = key_second(mc.list.key[k]), a = model_.sphere_body[s];
+    out.push_back(ContactRecord{a, -1, s - model_.body_first_sphere[a], -1, model_.mesh_wall_id[m], mc.point[k],
+                                mc.normal[k], mc.overlap[k], mc.list.force[k]});
+    if (mc.list.extended) {
+      out.back().rolling_torque = mc.list.couple[k] - mc.list.twisting_couple[k];
+      out.back().twisting_torque = mc.list.twisting_couple[k];
+      out.back().cohesion_force = mc.list.cohesion[k];
+    }
+  }
   return out;
+}
+
+// Sums over the wall's contacts in list order (deterministic).
+Vec3 World::wall_force(int wall) const {
+  if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
+  Vec3 f = Vec3::Zero();
+  for (const ContactRecord& c : contacts())
+    if (c.wall == wall) f -= c.force;
+  return f;
+}
+
+Vec3 World::wall_torque(int wall, const Vec3& about) const {
+  if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
+  if (!about.allFinite()) fail("wall_torque needs a finite point (got ", fmt(about), ")");
+  Vec3 t = Vec3::Zero();
+  for (const ContactRecord& c : contacts())
+    if (c.wall == wall) t -= (c.point - about).cross(c.force) + c.rolling_torque + c.twisting_torque;
+  return t;
 }
 
 // The same contacts as contacts(), counted: touching pairs, sphere pairs of one body left out.
@@ -102,6 +134,7 @@ ContactCounts World::count_contacts() const {
       ++c.sphere_sphere;
   for (std::size_t k = 0; k < state_.wall_pairs.size(); ++k)
     if (state_.wall_pairs.touching[k]) ++c.sphere_wall;
+  c.sphere_wall += static_cast<long>(state_.mesh_contacts.size());
   return c;
 }
 

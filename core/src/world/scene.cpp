@@ -60,9 +60,23 @@ int World::add_plane(const Vec3& point, const Vec3& normal, const Material& mate
       fail("body ", model_.sphere_body[s], " (sphere centre ", fmt(state_.sphere_position[s]),
            ") would lie outside the plane through ", fmt(point), " with inward normal ", fmt(w.normal));
   w.material = material_index(material);
+  const int id = model_.n_walls();
   model_.walls.push_back(w);
+  model_.plane_wall_id.push_back(id);
   invalidate(Edit::wall);
-  return static_cast<int>(model_.walls.size()) - 1;
+  return id;
+}
+
+int World::add_mesh(const TriangleMesh& mesh, const Material& material, double scale, const Vec3& position,
+                    const Quat& orientation, bool one_sided, std::shared_ptr<MeshMidphase> midphase) {
+  if (material.id == 0) fail("material was not made with Material::make");
+  MeshWall w = stages::make_mesh_wall(mesh, scale, position, orientation, 0, one_sided, std::move(midphase));
+  w.material = material_index(material);
+  const int id = model_.n_walls();
+  model_.meshes.push_back(std::move(w));
+  model_.mesh_wall_id.push_back(id);
+  invalidate(Edit::wall);
+  return id;
 }
 
 int World::add_box(const Vec3& lower, const Vec3& upper, const Material& material) {
@@ -75,7 +89,7 @@ int World::add_box(const Vec3& lower, const Vec3& upper, const Material& materia
       fail("body ", model_.sphere_body[s], " (sphere centre ", fmt(c), ") would lie outside the box ", fmt(lower),
            " - ", fmt(upper));
   }
-  const int first = static_cast<int>(model_.walls.size());
+  const int first = model_.n_walls();
   for (int axis = 0; axis < 3; ++axis) {
     const Vec3 n = Vec3::Unit(axis);
     add_plane(lower, n, material);
@@ -267,6 +281,7 @@ void World::check_scene() {
       require(body_materials[i], body_materials[i]);
     for (std::size_t j = i + 1; j < body_materials.size(); ++j) require(body_materials[i], body_materials[j]);
     for (const Wall& w : model_.walls) require(body_materials[i], w.material);
+    for (const MeshWall& w : model_.meshes) require(body_materials[i], w.material);
   }
   scene_checked_ = true;
 }

@@ -5,6 +5,7 @@
 //   neighbor_lists.cpp     body boxes, broadphase, midphase, sphere and wall pair lists
 //   contact_partition.cpp  the ranges of bodies and pairs the contact pass runs in parallel
 //   contact_pass.cpp       the contact law over every candidate pair, force and torque sums
+//   mesh_walls.cpp         mesh walls: their topology, sphere-mesh candidates, the contact rule
 // Private to the core.
 #pragma once
 
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "clumpdem/broadphase.hpp"
+#include "clumpdem/mesh.hpp"
 #include "clumpdem/world_data.hpp"
 
 namespace clumpdem::stages {
@@ -127,5 +129,27 @@ void build_contact_partition(const WorldModel& model, const WorldState& state, W
 // The contact law of every candidate pair at the current positions and contact velocities, the
 // forces and torques summed per body (from its external load).
 void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt);
+
+// --- mesh_walls.cpp ----------------------------------------------------------------------------
+// A mesh wall from a mesh (vertices scaled by `scale`, in the frame posed at position and
+// orientation): std::invalid_argument for bad input; the midphase built (brute force if null).
+MeshWall make_mesh_wall(const TriangleMesh& mesh, double scale, const Vec3& position, const Quat& orientation,
+                        int material, bool one_sided, std::shared_ptr<MeshMidphase> midphase);
+// One contact of a sphere with a mesh, in the mesh frame: the closest point on the surface, the
+// unit normal from it to the sphere centre, the distance, the feature (kind 0 face: triangle id;
+// 1 edge: edge id; 2 vertex: vertex id) and the triangle it came from.
+struct MeshHit {
+  Vec3 point, normal;
+  double distance;
+  int kind, feature, triangle;
+};
+// The contacts of a sphere centred at c (mesh frame) with the candidate triangles tris[0 .. n)
+// (ascending), those closer than `reach`: every face hit, then one hit per edge or vertex
+// unless the surface around it lies behind the tangent plane of a kept hit (docs/method.md
+// "Mesh walls").
+void mesh_hits(const MeshWall& mesh, const Vec3& c, double reach, const int* tris, int n_tris,
+               std::vector<MeshHit>& out);
+// The sphere-mesh candidates within the skin (at a neighbour rebuild).
+void build_mesh_candidates(const WorldModel& model, WorldState& state, double skin);
 
 }  // namespace clumpdem::stages

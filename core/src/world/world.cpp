@@ -107,11 +107,11 @@ void World::prepare(bool stepping) {
     const double moved = stages::largest_displacement(model_, state_, work_);
     if (!neighbors_valid_ || stages::rebuild_due(work_, effective_skin(), moved)) rebuild_neighbors();
     // First-step guards, again whenever the scene has grown since.
-    if (checked_bodies_ != n_bodies() || checked_walls_ != static_cast<int>(model_.walls.size())) {
+    if (checked_bodies_ != n_bodies() || checked_walls_ != model_.n_walls()) {
       if (check_scales) check_scene_scales();
       check_initial_overlaps();
       checked_bodies_ = n_bodies();
-      checked_walls_ = static_cast<int>(model_.walls.size());
+      checked_walls_ = model_.n_walls();
     }
     stages::evaluate_contacts(model_, state_, work_, step_options(*this));
     if (check_finite) check_forces_finite(false);
