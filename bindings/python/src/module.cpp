@@ -57,7 +57,8 @@ py::array_t<T> to_array_1d(const std::vector<T>& v) {
 // (n x 3) array-like to centres; clear error on a wrong shape.
 std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
                             const char* what = "sphere centres") {
-  if (!a || a.ndim() != 2 || a.shape(1) != 3) fail(what, " must be an (n, 3) array (got ", a ? a.ndim() : 0, " dimensions)");
+  if (!a || a.ndim() != 2 || a.shape(1) != 3)
+    fail(what, " must be an (n, 3) array (got ", a ? a.ndim() : 0, " dimensions)");
   std::vector<Vec3> out(a.shape(0));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
   return out;
@@ -734,8 +735,8 @@ PYBIND11_MODULE(_core, m) {
       .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
       .def(
           "add_mesh",
-          [](World& w, std::optional<std::string> path, std::optional<py::array> vertices,
-             std::optional<py::array> triangles, const Material& material, double scale, Vec3 position,
+          [](World& w, std::optional<std::string> path, std::optional<py::object> vertices,
+             std::optional<py::object> triangles, const Material& material, double scale, Vec3 position,
              Quat orientation, bool one_sided) {
             TriangleMesh mesh;
             if (path) {
@@ -743,8 +744,8 @@ PYBIND11_MODULE(_core, m) {
               mesh = TriangleMesh::read(*path);
             } else {
               if (!vertices || !triangles) fail("add_mesh needs a path, or both vertices= and triangles=");
-              mesh.vertices = to_points(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*vertices),
-                                        "mesh vertices");
+              mesh.vertices = to_points(
+                  py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*vertices), "mesh vertices");
               const auto t = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(*triangles);
               if (!t || t.ndim() != 2 || t.shape(1) != 3) fail("mesh triangles must be an (n, 3) integer array");
               for (py::ssize_t i = 0; i < t.shape(0); ++i) {

@@ -36,13 +36,13 @@ struct Wall {
 struct MeshWall {
   std::vector<Vec3> vertices;  // mesh frame, m
   std::vector<std::array<int, 3>> triangles;
-  std::vector<Vec3> normals;                  // per triangle, unit, mesh frame
-  std::vector<std::array<int, 3>> tri_edge;   // per triangle: the edges (a, b), (b, c), (c, a)
-  std::vector<std::array<int, 2>> edge_vertex;  // per edge: its two vertices
-  std::vector<int> edge_tri_first, edge_tri;    // per edge: its triangles (CSR)
+  std::vector<Vec3> normals;                      // per triangle, unit, mesh frame
+  std::vector<std::array<int, 3>> tri_edge;       // per triangle: the edges (a, b), (b, c), (c, a)
+  std::vector<std::array<int, 2>> edge_vertex;    // per edge: its two vertices
+  std::vector<int> edge_tri_first, edge_tri;      // per edge: its triangles (CSR)
   std::vector<int> vertex_tri_first, vertex_tri;  // per vertex: its triangles (CSR)
-  Vec3 position = Vec3::Zero();   // the mesh frame's origin in the world, m
-  Quat orientation = quat_identity();  // and its orientation, (w, x, y, z)
+  Vec3 position = Vec3::Zero();                   // the mesh frame's origin in the world, m
+  Quat orientation = quat_identity();             // and its orientation, (w, x, y, z)
   int material = 0;
   bool one_sided = false;
   double tolerance = 0.0;  // m: coplanarity and coincidence, 1e-9 x the mesh's bounding-box diagonal
@@ -78,7 +78,7 @@ struct WorldModel {
   std::vector<TemplateMidphase> template_midphase;
   std::vector<double> template_center_radius;  // per template: largest |member centre|, m
 
-  std::vector<Wall> walls;  // the planes
+  std::vector<Wall> walls;        // the planes
   std::vector<double> wall_data;  // per plane: point, normal, 2 unused (the vector kernels' layout)
   std::vector<MeshWall> meshes;
   // Wall ids (what add_plane, add_box and add_mesh return, ContactRecord::wall) count planes and

@@ -153,7 +153,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const double overlap = rs - hits[i].distance;
         const int j = match[i];
         const bool before = j >= 0 && mc.list.touching[j];
-        if (!(overlap > 0.0) && !(model.jkr && before && held_in_tension(model.sphere_material[s], m.material, overlap, rs)))
+        if (!(overlap > 0.0) &&
+            !(model.jkr && before && held_in_tension(model.sphere_material[s], m.material, overlap, rs)))
           continue;
         if (opt.filter_buried && !model.body_plain_sphere[body] &&
             buried(model, state, body, s - model.body_first_sphere[body], state.sphere_position[s] - rs * n))

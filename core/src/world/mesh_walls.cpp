@@ -11,7 +11,8 @@
 
 namespace clumpdem {
 
-void BruteForceMeshMidphase::build(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles) {
+void BruteForceMeshMidphase::build(const std::vector<Vec3>& vertices,
+                                   const std::vector<std::array<int, 3>>& triangles) {
   boxes_.clear();
   boxes_.reserve(triangles.size());
   for (const auto& t : triangles)
@@ -54,7 +55,8 @@ MeshWall make_mesh_wall(const TriangleMesh& mesh, double scale, const Vec3& posi
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tr = mesh.triangles[t];
     for (int k = 0; k < 3; ++k)
-      if (tr[k] < 0 || tr[k] >= nv) fail("mesh triangle ", t, " has vertex index ", tr[k], " out of range [0, ", nv, ")");
+      if (tr[k] < 0 || tr[k] >= nv)
+        fail("mesh triangle ", t, " has vertex index ", tr[k], " out of range [0, ", nv, ")");
     if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2])
       fail("mesh triangle ", t, " repeats a vertex (", tr[0], ", ", tr[1], ", ", tr[2], ")");
     const Vec3 n = (w.vertices[tr[1]] - w.vertices[tr[0]]).cross(w.vertices[tr[2]] - w.vertices[tr[0]]);
@@ -141,7 +143,7 @@ Closest closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 
 void mesh_hits(const MeshWall& m, const Vec3& c, double reach, const int* tris, int n_tris, std::vector<MeshHit>& out) {
   out.clear();
-  std::vector<MeshHit> features;
+  std::vector<MeshHit> hits;
   for (int e = 0; e < n_tris; ++e) {
     const int t = tris[e];
     const auto& tr = m.triangles[t];
@@ -153,43 +155,49 @@ void mesh_hits(const MeshWall& m, const Vec3& c, double reach, const int* tris, 
     const Vec3 side = height >= 0.0 ? nt : Vec3(-nt);
     if (cl.kind == 0) {
       // The plane's own formula (as add_plane's): distance |height|, the normal the face's.
-      out.push_back(MeshHit{c - std::fabs(height) * side, side, std::fabs(height), 0, t, t});
+      hits.push_back(MeshHit{c - std::fabs(height) * side, side, std::fabs(height), 0, t, t});
       continue;
     }
     const Vec3 d = c - cl.q;
     const double dist = d.norm();
     if (dist >= reach) continue;
     const int id = cl.kind == 1 ? m.tri_edge[t][cl.corner] : tr[cl.corner];
-    features.push_back(MeshHit{cl.q, dist > 0.0 ? Vec3(d / dist) : side, dist, cl.kind, id, t});
+    hits.push_back(MeshHit{cl.q, dist > 0.0 ? Vec3(d / dist) : side, dist, cl.kind, id, t});
   }
-  if (features.empty()) return;
-  // One hit per feature (the triangles are in ascending order: the first triangle's), edges
-  // before vertices.
-  std::stable_sort(features.begin(), features.end(), [](const MeshHit& x, const MeshHit& y) {
+  if (hits.empty()) return;
+  // One hit per feature (the triangles are in ascending order: the first triangle's).
+  auto by_feature = [](const MeshHit& x, const MeshHit& y) {
     return x.kind != y.kind ? x.kind < y.kind : x.feature < y.feature;
+  };
+  std::stable_sort(hits.begin(), hits.end(), by_feature);
+  hits.erase(std::unique(hits.begin(), hits.end(),
+                         [](const MeshHit& x, const MeshHit& y) { return x.kind == y.kind && x.feature == y.feature; }),
+             hits.end());
+  // Nearest first (ties: faces, edges, vertices, then by id). A hit is dropped when the surface
+  // around its feature (the face's triangle; every triangle on the edge or at the vertex) lies on
+  // or behind the tangent plane of a nearer hit already kept: the flat or convex case, where its
+  // overlap is part of that hit's (and two faces of one plane meeting a sphere on their seam, each
+  // taking it for its own by round-off, give one contact). Around a concave feature some triangle
+  // rises in front of that plane, and the hit is a contact of its own (it becomes the
+  // neighbouring face's contact, continuously, as the sphere moves on).
+  std::stable_sort(hits.begin(), hits.end(), [&](const MeshHit& x, const MeshHit& y) {
+    return x.distance != y.distance ? x.distance < y.distance : by_feature(x, y);
   });
-  features.erase(std::unique(features.begin(), features.end(),
-                             [](const MeshHit& x, const MeshHit& y) { return x.kind == y.kind && x.feature == y.feature; }),
-                 features.end());
-  // A feature hit is dropped when the surface around the feature (every triangle on it) lies on
-  // or behind the tangent plane of a hit already kept (a face, or for a vertex also an edge):
-  // the convex or flat case, where the feature's overlap is part of that hit's. Around a concave
-  // feature some triangle rises in front of that plane, and the feature's hit is a contact of
-  // its own (it becomes the neighbouring face's contact, continuously, as the sphere moves on).
   auto behind = [&](const MeshHit& k, int t) {
     for (int v : m.triangles[t])
       if ((m.vertices[v] - k.point).dot(k.normal) > m.tolerance) return false;
     return true;
   };
-  for (const MeshHit& f : features) {
-    const int* first = f.kind == 1 ? &m.edge_tri[m.edge_tri_first[f.feature]] : &m.vertex_tri[m.vertex_tri_first[f.feature]];
-    const int* last =
-        f.kind == 1 ? &m.edge_tri[0] + m.edge_tri_first[f.feature + 1] : &m.vertex_tri[0] + m.vertex_tri_first[f.feature + 1];
+  for (const MeshHit& f : hits) {
+    const int* first = f.kind == 0   ? &f.feature
+                       : f.kind == 1 ? m.edge_tri.data() + m.edge_tri_first[f.feature]
+                                     : m.vertex_tri.data() + m.vertex_tri_first[f.feature];
+    const int* last = f.kind == 0   ? &f.feature + 1
+                      : f.kind == 1 ? m.edge_tri.data() + m.edge_tri_first[f.feature + 1]
+                                    : m.vertex_tri.data() + m.vertex_tri_first[f.feature + 1];
     bool dominated = false;
-    for (std::size_t k = 0; k < out.size() && !dominated; ++k) {
-      if (out[k].kind >= f.kind) continue;
+    for (std::size_t k = 0; k < out.size() && !dominated; ++k)
       dominated = std::all_of(first, last, [&](int t) { return behind(out[k], t); });
-    }
     if (!dominated) out.push_back(f);
   }
 }
@@ -219,8 +227,8 @@ void build_mesh_candidates(const WorldModel& model, WorldState& state, double sk
       std::sort(found.begin(), found.end());
       found.erase(std::unique(found.begin(), found.end()), found.end());
       if (found.front() < 0 || found.back() >= static_cast<int>(m.triangles.size()))
-        fail("mesh midphase '", m.midphase->name(), "' returned triangle ", found.front() < 0 ? found.front() : found.back(),
-             " of a mesh with ", m.triangles.size());
+        fail("mesh midphase '", m.midphase->name(), "' returned triangle ",
+             found.front() < 0 ? found.front() : found.back(), " of a mesh with ", m.triangles.size());
       mc.key.push_back(pair_key(s, static_cast<int>(mi)));
       mc.triangle.insert(mc.triangle.end(), found.begin(), found.end());
       mc.first.push_back(static_cast<long>(mc.triangle.size()));

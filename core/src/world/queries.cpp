@@ -84,8 +84,8 @@ std::vector<ContactRecord> World::contacts() const {
     const Wall& wall = model_.walls[w];
     const double overlap = model_.sphere_radius[s] - (state_.sphere_position[s] - wall.point).dot(wall.normal);
     const Vec3 point = state_.sphere_position[s] - (model_.sphere_radius[s] - 0.5 * overlap) * wall.normal;
-    out.push_back(ContactRecord{a, -1, s - model_.body_first_sphere[a], -1, model_.plane_wall_id[w], point,
-                                wall.normal, overlap, state_.wall_pairs.force[k]});
+    out.push_back(ContactRecord{a, -1, s - model_.body_first_sphere[a], -1, model_.plane_wall_id[w], point, wall.normal,
+                                overlap, state_.wall_pairs.force[k]});
     if (state_.wall_pairs.extended) {
       out.back().rolling_torque = state_.wall_pairs.couple[k] - state_.wall_pairs.twisting_couple[k];
       out.back().twisting_torque = state_.wall_pairs.twisting_couple[k];
