@@ -1,4 +1,4 @@
-# Bullet broadphase plugin: the static library clumpdem::bullet (BulletBroadPhase).
+# Bullet plugin: the static library clumpdem::bullet (BulletBroadPhase, BulletMeshMidphase).
 # Bullet is a private dependency: the public header names no Bullet type (pimpl), so users
 # need neither Bullet's headers nor BT_USE_DOUBLE_PRECISION, only its libraries at link time.
 
@@ -36,7 +36,7 @@ find_library(CLUMPDEM_BULLET_COLLISION_LIBRARY NAMES BulletCollision-float64
 find_library(CLUMPDEM_BULLET_LINEARMATH_LIBRARY NAMES LinearMath-float64
   HINTS ${CLUMPDEM_BULLET_LIBRARY_DIRS} REQUIRED)
 
-add_library(clumpdem_bullet STATIC src/bullet_broadphase.cpp)
+add_library(clumpdem_bullet STATIC src/bullet_broadphase.cpp src/bullet_mesh_midphase.cpp)
 add_library(clumpdem::bullet ALIAS clumpdem_bullet)
 set_target_properties(clumpdem_bullet PROPERTIES EXPORT_NAME bullet OUTPUT_NAME clumpdem_bullet)
 target_include_directories(clumpdem_bullet PUBLIC

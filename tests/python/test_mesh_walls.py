@@ -111,3 +111,26 @@ def test_bad_meshes_are_refused(grain, steel, tmp_path):
     with pytest.raises(ValueError):
         w.add_mesh(str(tmp_path / "missing.stl"), material=steel)
     assert w.n_walls == 0
+
+
+def test_bullet_and_brute_force_midphases_give_the_same_run(grain, steel):
+    v, t = floor(8, 0.5)
+    v = v.copy()
+    v[:, 2] = 0.2 * np.abs(v[:, 0])  # a groove
+
+    def run(midphase):
+        w = cd.World()
+        w.set_interaction(grain, steel, restitution=0.5, friction=0.5)
+        w.set_interaction(grain, grain, restitution=0.5, friction=0.5)
+        w.add_mesh(vertices=v, triangles=t, material=steel, midphase=midphase)
+        ball = cd.Template.sphere(radius=0.01, material=grain)
+        for k in range(12):
+            w.add_body(ball, position=(-0.1 + 0.021 * (k % 6), 0.05 * (k // 6), 0.08 + 0.002 * k))
+        w.dt = 1e-5
+        w.run(0.6, progress=False)
+        return w.state_hash(), w.contact_counts()["sphere_wall"]
+
+    a, b = run("bullet"), run("brute_force")
+    assert a == b and a[1] > 0
+    with pytest.raises(ValueError, match="unknown mesh midphase 'octree'"):
+        cd.World().add_mesh(vertices=v, triangles=t, material=steel, midphase="octree")

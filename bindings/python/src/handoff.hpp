@@ -16,9 +16,10 @@
 namespace clumpdem::handoff {
 
 // Capsule names; take() refuses a capsule of another name (ValueError, from PyCapsule_GetPointer).
-inline constexpr const char* broadphase = "clumpdem.BroadPhase";  // std::unique_ptr<BroadPhase>
-inline constexpr const char* writer = "clumpdem.Writer";          // std::shared_ptr<Writer>
-inline constexpr const char* template_ = "clumpdem.Template";     // std::shared_ptr<const Template>
+inline constexpr const char* broadphase = "clumpdem.BroadPhase";       // std::unique_ptr<BroadPhase>
+inline constexpr const char* writer = "clumpdem.Writer";               // std::shared_ptr<Writer>
+inline constexpr const char* template_ = "clumpdem.Template";          // std::shared_ptr<const Template>
+inline constexpr const char* mesh_midphase = "clumpdem.MeshMidphase";  // std::shared_ptr<MeshMidphase>
 
 // A capsule owning a copy of `value` (moved).
 template <typename T>

@@ -737,7 +737,13 @@ PYBIND11_MODULE(_core, m) {
           "add_mesh",
           [](World& w, std::optional<std::string> path, std::optional<py::object> vertices,
              std::optional<py::object> triangles, const Material& material, double scale, Vec3 position,
-             Quat orientation, bool one_sided) {
+             Quat orientation, bool one_sided, const std::string& midphase) {
+            std::shared_ptr<MeshMidphase> mid;
+            if (midphase == "bullet")
+              mid = handoff::take<std::shared_ptr<MeshMidphase>>(
+                  handoff::plugin("_bullet").attr("make_mesh_midphase")(), handoff::mesh_midphase);
+            else if (midphase != "brute_force")
+              fail("unknown mesh midphase '", midphase, "' (choose 'bullet' or 'brute_force')");
             TriangleMesh mesh;
             if (path) {
               if (vertices || triangles) fail("add_mesh takes a path or vertices= and triangles=, not both");
@@ -759,15 +765,17 @@ PYBIND11_MODULE(_core, m) {
                 mesh.triangles.push_back(tri);
               }
             }
-            return w.add_mesh(mesh, material, scale, position, orientation, one_sided);
+            return w.add_mesh(mesh, material, scale, position, orientation, one_sided, std::move(mid));
           },
           py::arg("path") = py::none(), py::kw_only(), py::arg("vertices") = py::none(),
           py::arg("triangles") = py::none(), py::arg("material"), py::arg("scale") = 1.0,
           py::arg("position") = Vec3::Zero(), py::arg("orientation") = quat_identity(), py::arg("one_sided") = false,
+          py::arg("midphase") = "bullet",
           "A triangle-mesh wall from an STL (ASCII or binary) or OBJ file, or from vertices (n, 3) and "
           "triangles (m, 3); vertices times scale, in a frame at position with orientation (w, x, y, z). "
           "Open surfaces allowed; two-sided unless one_sided (contacts only on the side of the triangles' "
-          "normals). Returns the wall id (docs/python-api.md \"Walls\").")
+          "normals). midphase: 'bullet' (Bullet's bounding-volume tree, the default) or 'brute_force' (every "
+          "triangle tested; the same contacts). Returns the wall id (docs/python-api.md \"Walls\").")
       .def_property_readonly("n_walls", &World::n_walls, "walls (planes and meshes) in the world")
       .def(
           "wall_force", [](const World& w, int wall) { return w.wall_force(wall); }, py::arg("wall"),

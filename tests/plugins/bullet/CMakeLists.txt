@@ -4,3 +4,8 @@ target_include_directories(test_bullet_broadphase PRIVATE ${CMAKE_CURRENT_SOURCE
 target_compile_options(test_bullet_broadphase PRIVATE -Wall -Wextra)
 # The prefix puts "bullet" in every test name, so `ctest -R bullet` selects them.
 gtest_discover_tests(test_bullet_broadphase TEST_PREFIX "bullet_broadphase." DISCOVERY_TIMEOUT 60)
+
+add_executable(test_bullet_mesh_midphase test_bullet_mesh_midphase.cpp)
+target_link_libraries(test_bullet_mesh_midphase PRIVATE clumpdem::bullet GTest::gtest_main)
+target_compile_options(test_bullet_mesh_midphase PRIVATE -Wall -Wextra)
+gtest_discover_tests(test_bullet_mesh_midphase TEST_PREFIX "bullet_mesh_midphase." DISCOVERY_TIMEOUT 60)
