@@ -18,6 +18,7 @@ set(CLUMPDEM_WORLD_SOURCES
   src/world/contact_partition.cpp
   src/world/contact_pass.cpp
   src/world/mesh_walls.cpp
+  src/world/wall_motion.cpp
   src/world/output.cpp
   src/world/queries.cpp
   src/world/guards.cpp

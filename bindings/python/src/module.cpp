@@ -11,6 +11,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -61,6 +62,15 @@ std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::a
     fail(what, " must be an (n, 3) array (got ", a ? a.ndim() : 0, " dimensions)");
   std::vector<Vec3> out(a.shape(0));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
+  return out;
+}
+
+// A wall id, or a sequence of them (a box's six).
+std::vector<int> wall_ids(const py::object& wall) {
+  if (py::isinstance<py::int_>(wall)) return {wall.cast<int>()};
+  std::vector<int> out;
+  for (const py::handle& h : wall) out.push_back(h.cast<int>());
+  if (out.empty()) fail("wall: an id or a non-empty sequence of ids");
   return out;
 }
 
@@ -777,6 +787,79 @@ PYBIND11_MODULE(_core, m) {
           "normals). midphase: 'bullet' (Bullet's bounding-volume tree, the default) or 'brute_force' (every "
           "triangle tested; the same contacts). Returns the wall id (docs/python-api.md \"Walls\").")
       .def_property_readonly("n_walls", &World::n_walls, "walls (planes and meshes) in the world")
+      .def(
+          "set_wall_motion",
+          [](World& w, const py::object& wall, Vec3 velocity, Vec3 angular_velocity, Vec3 center) {
+            for (int id : wall_ids(wall)) w.set_wall_motion(id, velocity, angular_velocity, center);
+          },
+          py::arg("wall"), py::kw_only(), py::arg("velocity") = Vec3::Zero(),
+          py::arg("angular_velocity") = Vec3::Zero(), py::arg("center") = Vec3::Zero(),
+          "Rigid motion of a wall (an id, or a sequence of ids such as a box's six) from its pose now: velocity "
+          "(m/s) of the point center (m) and angular velocity (rad/s) about it; zeros stop it "
+          "(docs/python-api.md \"Moving walls\").")
+      .def(
+          "set_wall_vibration",
+          [](World& w, const py::object& wall, Vec3 amplitude, double frequency, double phase) {
+            for (int id : wall_ids(wall)) w.set_wall_vibration(id, amplitude, frequency, phase);
+          },
+          py::arg("wall"), py::kw_only(), py::arg("amplitude"), py::arg("frequency"), py::arg("phase") = 0.0,
+          "Sinusoidal vibration from the pose now: displacement amplitude * (sin(2 pi f tau + phase) - sin(phase)).")
+      .def(
+          "set_wall_path",
+          [](World& w, const py::object& wall, std::vector<double> times, const py::object& displacements,
+             const py::object& rotations, Vec3 center) {
+            const std::vector<Vec3> d =
+                to_points(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(displacements),
+                          "wall path displacements");
+            std::vector<Quat> q;
+            if (rotations.is_none()) {
+              q.assign(times.size(), quat_identity());
+            } else {
+              const auto r = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(rotations);
+              if (!r || r.ndim() != 2 || r.shape(1) != 4)
+                fail("wall path rotations must be an (n, 4) array (w, x, y, z)");
+              for (py::ssize_t i = 0; i < r.shape(0); ++i)
+                q.emplace_back(r.at(i, 0), r.at(i, 1), r.at(i, 2), r.at(i, 3));
+            }
+            for (int id : wall_ids(wall)) w.set_wall_path(id, times, d, q, center);
+          },
+          py::arg("wall"), py::kw_only(), py::arg("times"), py::arg("displacements"), py::arg("rotations") = py::none(),
+          py::arg("center") = Vec3::Zero(),
+          "Piecewise-linear motion from the pose now: at times tau_i (s, increasing) the displacement d_i (m) and "
+          "rotation q_i ((w, x, y, z), about center), linear and slerp between, held outside.")
+      .def(
+          "wall_kinematics",
+          [](const World& w, int wall) {
+            const WallKinematics k = w.wall_kinematics(wall);
+            py::dict d;
+            d["displacement"] = k.displacement;
+            d["rotation"] = k.rotation;
+            d["velocity"] = k.velocity;
+            d["angular_velocity"] = k.angular_velocity;
+            d["center"] = k.center;
+            return d;
+          },
+          py::arg("wall"), "the wall's motion now: displacement and rotation from its base pose, velocity, ...")
+      .def(
+          "wall_pose",
+          [](const World& w, int wall) {
+            if (wall < 0 || wall >= w.n_walls()) fail("no wall ", wall, " (the world has ", w.n_walls(), ")");
+            py::dict d;
+            const auto& ids = w.mesh_wall_ids();
+            const auto it = std::find(ids.begin(), ids.end(), wall);
+            if (it != ids.end()) {
+              const MeshWall& m = w.meshes()[it - ids.begin()];
+              d["position"] = m.position;
+              d["orientation"] = m.orientation;
+            } else {
+              const auto& pids = w.plane_wall_ids();
+              const Wall& p = w.walls()[std::find(pids.begin(), pids.end(), wall) - pids.begin()];
+              d["point"] = p.point;
+              d["normal"] = p.normal;
+            }
+            return d;
+          },
+          py::arg("wall"), "a plane's point and normal, or a mesh's frame (position, orientation), now")
       .def(
           "wall_force", [](const World& w, int wall) { return w.wall_force(wall); }, py::arg("wall"),
           "total contact force on the wall at the last evaluation, N")

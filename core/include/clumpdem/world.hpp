@@ -232,6 +232,20 @@ class World {
   // rolling and twisting resistance included).
   Vec3 wall_force(int wall) const;
   Vec3 wall_torque(int wall, const Vec3& about) const;
+  // Moving walls (docs/method.md "Moving walls"): a rigid motion of a plane or a mesh from its
+  // pose now, replacing any earlier one (a box is six walls: give each the same motion). The
+  // surface velocity enters the contacts' relative velocity. Constant: velocity v of the point
+  // `center` and angular velocity w about it (all zero: the wall stops); the pose is in closed
+  // form (exact for constant w). Vibration: displacement A (sin(2 pi f tau + phase) -
+  // sin(phase)), tau the time since it was set. Path: displacements d_i and rotations q_i
+  // about `center` at times tau_i (increasing), linear and slerp between them, held outside.
+  void set_wall_motion(int wall, const Vec3& velocity, const Vec3& angular_velocity, const Vec3& center);
+  void set_wall_vibration(int wall, const Vec3& amplitude, double frequency, double phase = 0.0);
+  void set_wall_path(int wall, const std::vector<double>& times, const std::vector<Vec3>& displacements,
+                     const std::vector<Quat>& rotations, const Vec3& center);
+  // The wall's motion now: displacement and rotation from its base pose, the centre's velocity,
+  // angular velocity, and velocity_at(p) (zero for a wall at rest).
+  WallKinematics wall_kinematics(int wall) const;
   // Interactions set so far, keyed by (material index, material index), first <= second.
   const std::map<std::pair<int, int>, Interaction>& interactions() const { return model_.interactions; }
   // World-space member spheres: (n_spheres x 3) m, (n_spheres) m, owning body.
@@ -283,6 +297,14 @@ class World {
   enum class Edit { interaction, wall, body, broadphase, load };
   void invalidate(Edit edit);
   void rebuild_neighbors();
+  // Moving walls (wall_motion.cpp).
+  void check_wall(int wall) const;
+  void set_motion(int wall, WallMotion motion);
+  bool wall_pose_place_pending() const;
+  void place_walls(double t);
+  void note_walls_at_rebuild();
+  double wall_moved_since_rebuild() const;
+  double placed_walls_time_ = 0.0;
   // Guards (world/guards.cpp).
   // ahead: the forces are those of the step's end (in step()), else of the current state.
   void check_forces_finite(bool ahead) const;

@@ -49,6 +49,43 @@ struct MeshWall {
   std::shared_ptr<const MeshMidphase> midphase;
 };
 
+// The rigid motion of a wall (World::set_wall_motion, set_wall_vibration, set_wall_path), as a
+// transform of its pose when the motion was set (the base pose) over tau = t - start: a point x
+// of the base pose is at c + d(tau) + R(tau) (x - c), c the centre. Its velocity at a world
+// point p is d'(tau) + w(tau) x (p - c - d(tau)).
+//   constant   d = v tau, R = exp(w tau) (closed form: no drift of a drum's axis)
+//   vibration  d = A (sin(2 pi f tau + phase) - sin(phase)), R = I
+//   path       d and R piecewise linear (slerp) between knots (tau_i, d_i, q_i), held before the
+//              first and after the last
+struct WallMotion {
+  enum class Kind { none, constant, vibration, path };
+  Kind kind = Kind::none;
+  double start = 0.0;  // s
+  Vec3 center = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();  // constant
+  Vec3 amplitude = Vec3::Zero();                                  // vibration, m
+  double frequency = 0.0, phase = 0.0;                            // vibration, Hz, rad
+  std::vector<double> times;                                      // path: tau_i, s, increasing
+  std::vector<Vec3> displacements;                                // path: d_i, m
+  std::vector<Quat> rotations;                                    // path: q_i, unit
+  // The base pose: a plane's point and normal, a mesh's frame.
+  Vec3 base_point = Vec3::Zero(), base_normal = Vec3::UnitZ();
+  Quat base_orientation = quat_identity();
+};
+
+// A wall's motion at one time: the transform (d, R as a unit quaternion) from its base pose,
+// the velocity d' of the moving centre c + d, and the angular velocity.
+struct WallKinematics {
+  Vec3 displacement = Vec3::Zero();
+  Quat rotation = quat_identity();
+  Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+  Vec3 center = Vec3::Zero();  // c + d, m
+  // The surface velocity at world point p, m/s.
+  Vec3 velocity_at(const Vec3& p) const { return velocity + angular_velocity.cross(p - center); }
+};
+// The kinematics of motion m at time t (core/src/world/wall_motion.cpp).
+WallKinematics wall_kinematics_at(const WallMotion& m, double t);
+
 // Per template: the midphase tree over its members (body frame), and for each member the
 // other members it overlaps (CSR: overlap[overlap_first[i] .. overlap_first[i+1])) for the
 // buried-contact filter (docs/method.md "Midphase and buried contacts").
@@ -85,6 +122,16 @@ struct WorldModel {
   // meshes together in the order they were added: per plane and per mesh its id.
   std::vector<int> plane_wall_id, mesh_wall_id;
   int n_walls() const { return static_cast<int>(plane_wall_id.size() + mesh_wall_id.size()); }
+  // Per wall id: whether it is a mesh, and its index among the planes or the meshes.
+  std::vector<std::uint8_t> wall_is_mesh;
+  std::vector<int> wall_index;
+  // Per wall id, only once some wall moves (else empty): the motion, and the kinematics at the
+  // time the poses were last placed (World::place_walls: the walls' point, normal and frame
+  // above are then those of that time). `any_wall_moving`: some wall has a motion.
+  std::vector<WallMotion> wall_motion;
+  std::vector<WallKinematics> wall_kinematics;
+  bool any_wall_moving = false;
+  bool wall_moving(int id) const { return any_wall_moving && wall_motion[id].kind != WallMotion::Kind::none; }
 
   // Per body: template, first member sphere, 1 / mass, 1 / I1 (used if isotropic), whether it
   // is isotropic (I1 = I2 = I3), and whether it is one sphere centred at its COM (the fast
@@ -225,6 +272,10 @@ struct WorldWorkspace {
   std::vector<int> pair_block_law;
   std::vector<int> wall_block_law;                  // the same for blocks of sphere-wall pairs
   std::map<std::uint64_t, double> group_stiffness;  // body-pair damping: sum of sqrt(R* d) per group
+  // Moving walls: their kinematics at the last rebuild, and per wall the radius about its centre
+  // within which its motion matters (World::note_walls_at_rebuild).
+  std::vector<WallKinematics> rebuild_wall_kinematics;
+  std::vector<double> wall_reach;
   StageTimes stage_times;
 };
 

@@ -248,14 +248,24 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   // The law (contact/law.hpp) on one contact by the scalar path: sides i (unread for a wall) and
   // j, overlap, normal, contact point, R* and damping share; the slot's history updated, its
   // force (and in extended lists its couples and cohesive force) set.
+  // A moving wall (its kinematics `moving`, else null): its surface velocity at p and its angular
+  // velocity are taken from the sphere's.
   auto scalar_law = [&](PairList& list, long k, const PairLaw& law, bool wall, const Body& i, const Body& j,
-                        double overlap, const Vec3& n, const Vec3& p, double r_star, double share) {
+                        double overlap, const Vec3& n, const Vec3& p, double r_star, double share,
+                        const WallKinematics* moving = nullptr) {
     using namespace detail::scalar;
     const Soa nl = lanes(n), pl = lanes(p);
-    const Contact c = law.extended ? (wall ? Asm::contact<true, true>(law, overlap, nl, pl, r_star, share, i, j)
-                                           : Asm::contact<false, true>(law, overlap, nl, pl, r_star, share, i, j))
-                                   : (wall ? Asm::contact<true, false>(law, overlap, nl, pl, r_star, share, i, j)
-                                           : Asm::contact<false, false>(law, overlap, nl, pl, r_star, share, i, j));
+    Contact c = law.extended ? (wall ? Asm::contact<true, true>(law, overlap, nl, pl, r_star, share, i, j)
+                                     : Asm::contact<false, true>(law, overlap, nl, pl, r_star, share, i, j))
+                             : (wall ? Asm::contact<true, false>(law, overlap, nl, pl, r_star, share, i, j)
+                                     : Asm::contact<false, false>(law, overlap, nl, pl, r_star, share, i, j));
+    if (moving) {
+      c.v = lanes(Vec3(vec(c.v) - moving->velocity_at(p)));
+      if (law.extended) {
+        c.w = lanes(Vec3(vec(c.w) - moving->angular_velocity));
+        c.w_half = lanes(Vec3(vec(c.w_half) - moving->angular_velocity));
+      }
+    }
     History hist{lanes(list.xi[k]), {}, 0.0};
     if (law.extended) {
       hist.rolling = lanes(list.rolling[k]);
@@ -481,7 +491,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const double share = damping_share(group_of_wall(key), rs, overlap);
         const PairLaw& law = model.pair_law(model.sphere_material[s], wall.material);
         const Body sphere = side(body, rs, law.extended);
-        scalar_law(wp, q, law, true, sphere, sphere, overlap, wall.normal, p, rs, share);
+        const int id = model.plane_wall_id[key_second(key)];
+        scalar_law(wp, q, law, true, sphere, sphere, overlap, wall.normal, p, rs, share,
+                   model.wall_moving(id) ? &model.wall_kinematics[id] : nullptr);
         const Vec3& f = wp.force[q];
         state.force[body] += f;
         state.torque[body] += (p - state.position[body]).cross(f);
@@ -542,8 +554,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     const PairLaw& law = model.pair_law(model.sphere_material[s], model.meshes[key_second(key)].material);
     const double share = mc.overlap[k] > 0.0 ? damping_share(group_of_mesh(key), rs, mc.overlap[k]) : 1.0;
     const Body sphere = side(body, rs, law.extended);
+    const int id = model.mesh_wall_id[key_second(key)];
     scalar_law(mc.list, static_cast<long>(k), law, true, sphere, sphere, mc.overlap[k], mc.normal[k], mc.point[k], rs,
-               share);
+               share, model.wall_moving(id) ? &model.wall_kinematics[id] : nullptr);
     const Vec3& f = mc.list.force[k];
     state.force[body] += f;
     state.torque[body] += (mc.point[k] - state.position[body]).cross(f);

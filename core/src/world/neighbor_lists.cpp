@@ -146,8 +146,13 @@ void build_pair_blocks(const WorldModel& model, const WorldState& state, WorldWo
   // The same for sphere-wall pairs.
   block_laws(state.wall_pairs, work.wall_block_law, [&](long q) {
     const int i = key_first(state.wall_pairs.key[q]);
-    const int law = model.sphere_material[i] * nm + model.walls[key_second(state.wall_pairs.key[q])].material;
-    return model.body_plain_sphere[model.sphere_body[i]] && model.pair_table[law].kernel ? law : -1;
+    const int w = key_second(state.wall_pairs.key[q]);
+    const int law = model.sphere_material[i] * nm + model.walls[w].material;
+    // A moving plane takes the scalar path (the kernels take the wall at rest).
+    return model.body_plain_sphere[model.sphere_body[i]] && model.pair_table[law].kernel &&
+                   !model.wall_moving(model.plane_wall_id[w])
+               ? law
+               : -1;
   });
 }
 

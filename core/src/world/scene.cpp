@@ -63,6 +63,12 @@ int World::add_plane(const Vec3& point, const Vec3& normal, const Material& mate
   const int id = model_.n_walls();
   model_.walls.push_back(w);
   model_.plane_wall_id.push_back(id);
+  model_.wall_is_mesh.push_back(0);
+  model_.wall_index.push_back(static_cast<int>(model_.walls.size()) - 1);
+  if (!model_.wall_motion.empty()) {
+    model_.wall_motion.emplace_back();
+    model_.wall_kinematics.emplace_back();
+  }
   invalidate(Edit::wall);
   return id;
 }
@@ -75,6 +81,12 @@ int World::add_mesh(const TriangleMesh& mesh, const Material& material, double s
   const int id = model_.n_walls();
   model_.meshes.push_back(std::move(w));
   model_.mesh_wall_id.push_back(id);
+  model_.wall_is_mesh.push_back(1);
+  model_.wall_index.push_back(static_cast<int>(model_.meshes.size()) - 1);
+  if (!model_.wall_motion.empty()) {
+    model_.wall_motion.emplace_back();
+    model_.wall_kinematics.emplace_back();
+  }
   invalidate(Edit::wall);
   return id;
 }

@@ -104,8 +104,11 @@ void World::prepare(bool stepping) {
     state_.contact_angular_velocity = state_.angular_velocity(model_);
     if (stepping) state_.release_angular_velocity();  // before the rebuild takes its storage
     stages::place_spheres(model_, state_);
+    place_walls(state_.time);
     const double moved = stages::largest_displacement(model_, state_, work_);
-    if (!neighbors_valid_ || stages::rebuild_due(work_, effective_skin(), moved)) rebuild_neighbors();
+    if (!neighbors_valid_ || stages::rebuild_due(work_, effective_skin(), moved) ||
+        wall_moved_since_rebuild() > 0.5 * effective_skin())
+      rebuild_neighbors();
     // First-step guards, again whenever the scene has grown since.
     if (checked_bodies_ != n_bodies() || checked_walls_ != model_.n_walls()) {
       if (check_scales) check_scene_scales();
@@ -138,8 +141,12 @@ void World::step(long n) {
   double moved = timed(times.bodies, [&] { return stages::body_pass(model_, state_, work_, opt, false); });
   if (check_finite && !(moved < kHuge)) check_state_finite();
   for (long s = 0; s < n; ++s) {
-    // Neighbour lists when some member may have moved half the skin, then the forces at t + h.
-    if (!neighbors_valid_ || stages::rebuild_due(work_, opt.skin, moved)) rebuild_neighbors();
+    // The moving walls at t + h; neighbour lists when some member or wall point may have moved
+    // half the skin; then the forces at t + h.
+    if (model_.any_wall_moving) place_walls(state_.time + opt.h);
+    if (!neighbors_valid_ || stages::rebuild_due(work_, opt.skin, moved) ||
+        (model_.any_wall_moving && wall_moved_since_rebuild() > 0.5 * opt.skin))
+      rebuild_neighbors();
     timed(times.contacts, [&] { stages::evaluate_contacts(model_, state_, work_, opt); });
     // Guards: the forces before they are applied; every guard_interval steps, the rest. A
     // guard's halt or an interrupt ends the run at this step's end.
@@ -197,6 +204,7 @@ void World::rebuild_neighbors() {
     stages::BodyPairs candidates =
         stages::timed(times.broadphase, [&] { return stages::find_body_pairs(model_, state_, *broadphase_, opt); });
     stages::timed(times.neighbor_lists, [&] { stages::build_pair_lists(model_, state_, work_, opt, candidates); });
+    note_walls_at_rebuild();
     neighbors_valid_ = true;
   } catch (...) {
     // A broadphase refusing non-finite boxes is not what the user should see first.

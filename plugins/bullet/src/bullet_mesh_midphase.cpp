@@ -32,7 +32,8 @@ void BulletMeshMidphase::build(const std::vector<Vec3>& vertices, const std::vec
   }
   for (const auto& t : triangles) {
     for (int k : t)
-      if (k < 0 || k >= static_cast<int>(vertices.size())) fail("BulletMeshMidphase: vertex index ", k, " out of range");
+      if (k < 0 || k >= static_cast<int>(vertices.size()))
+        fail("BulletMeshMidphase: vertex index ", k, " out of range");
     next->indices.insert(next->indices.end(), t.begin(), t.end());
     next->boxes.push_back(Aabb{vertices[t[0]].cwiseMin(vertices[t[1]]).cwiseMin(vertices[t[2]]),
                                vertices[t[0]].cwiseMax(vertices[t[1]]).cwiseMax(vertices[t[2]])});

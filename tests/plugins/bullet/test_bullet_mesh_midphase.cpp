@@ -58,7 +58,8 @@ TEST(BulletMeshMidphase, SameTrajectoryAsBruteForce) {
     TriangleMesh m;
     const int n = 20;
     for (int j = 0; j <= n; ++j)
-      for (const double x : {-0.1, 0.0, 0.1}) m.vertices.emplace_back(x, -0.1 + 0.2 * j / n, 0.1 * std::tan(0.4) * (x != 0));
+      for (const double x : {-0.1, 0.0, 0.1})
+        m.vertices.emplace_back(x, -0.1 + 0.2 * j / n, 0.1 * std::tan(0.4) * (x != 0));
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < 2; ++i) {
         const int a = 3 * j + i, b = a + 1, c = a + 3, d = c + 1;
@@ -67,7 +68,8 @@ TEST(BulletMeshMidphase, SameTrajectoryAsBruteForce) {
       }
     w.add_mesh(m, steel, 1.0, Vec3::Zero(), quat_identity(), false, std::move(midphase));
     const TemplatePtr ball = Template::sphere(0.01, grain);
-    for (int k = 0; k < 20; ++k) w.add_body(ball, Vec3(-0.05 + 0.022 * (k % 5), -0.08 + 0.03 * (k / 5), 0.05 + 0.001 * k));
+    for (int k = 0; k < 20; ++k)
+      w.add_body(ball, Vec3(-0.05 + 0.022 * (k % 5), -0.08 + 0.03 * (k / 5), 0.05 + 0.001 * k));
     w.set_dt(1e-5);
     w.step(30000);
     EXPECT_GT(w.count_contacts().sphere_wall, 10);
