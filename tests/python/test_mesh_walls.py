@@ -134,3 +134,40 @@ def test_bullet_and_brute_force_midphases_give_the_same_run(grain, steel):
     assert a == b and a[1] > 0
     with pytest.raises(ValueError, match="unknown mesh midphase 'octree'"):
         cd.World().add_mesh(vertices=v, triangles=t, material=steel, midphase="octree")
+
+
+def test_moving_walls(grain, steel):
+    # A conveyor floor (mesh) drags a resting sphere to its rolling speed V / (1 + m a^2 / I).
+    v, t = floor(2, 5.0)
+    w = cd.World()
+    w.set_interaction(grain, steel, restitution=0.5, friction=0.3)
+    belt = w.add_mesh(vertices=v, triangles=t, material=steel)
+    ball = cd.Template.sphere(radius=0.01, material=grain)
+    w.add_body(ball, position=(0.1, 0.1, 0.01 - 1.7e-5))
+    w.dt = 1e-5
+    w.run(0.05, progress=False)
+    w.set_wall_motion(belt, velocity=(1.0, 0, 0))
+    w.run(0.4, progress=False)
+    a = 0.01 - 0.5 * w.contacts()["overlap"][0]
+    expected = 1.0 / (1.0 + ball.mass * a * a / ball.principal_inertia[0])
+    assert w.body_velocity[0][0] == pytest.approx(expected, rel=1e-9)
+    assert w.wall_pose(belt)["position"][0] == pytest.approx(0.4, abs=1e-12)
+    assert w.wall_kinematics(belt)["velocity"].tolist() == [1.0, 0.0, 0.0]
+    # A box's six walls turned together about its centre; a vibration; a path; stopping.
+    box = w.add_box(lower=(-1, -1, -1), upper=(1, 1, 1), material=steel)
+    w.set_wall_motion(range(box, box + 6), angular_velocity=(0, 0, 0.5), center=(0, 0, 0))
+    w.step(1000)
+    n = w.wall_pose(box)["normal"]
+    assert n == pytest.approx([np.cos(0.005), np.sin(0.005), 0.0], abs=1e-12)
+    w.set_wall_vibration(box + 4, amplitude=(0, 0, 0.001), frequency=20.0)
+    w.set_wall_path(box + 5, times=[0.0, 0.1], displacements=[(0, 0, 0), (0, 0, -0.05)])
+    w.step(500)
+    assert w.wall_kinematics(box + 5)["velocity"] == pytest.approx([0, 0, -0.5])
+    w.set_wall_motion(belt)  # zeros: stop
+    assert w.wall_kinematics(belt)["velocity"].tolist() == [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="no wall 99"):
+        w.set_wall_motion(99, velocity=(1, 0, 0))
+    with pytest.raises(ValueError, match="increasing"):
+        w.set_wall_path(belt, times=[0.0, 0.0], displacements=[(0, 0, 0), (0, 0, 0)])
+    with pytest.raises(ValueError, match="frequency"):
+        w.set_wall_vibration(belt, amplitude=(0, 0, 1), frequency=-2.0)
