@@ -78,7 +78,7 @@ TEST(WallMotion, DrumPoseHasNoDriftOver1e6Steps) {
   const Vec3 centre(0.2, 0.0, 0.3);
   const int drum = w.add_mesh(m, kSteel, 1.0, centre);
   w.add_body(Template::sphere(0.001, kGrain), Vec3(5, 5, 5));  // far away
-  const double omega = M_PI;                                    // 30 rpm about y
+  const double omega = M_PI;                                   // 30 rpm about y
   w.set_wall_motion(drum, Vec3::Zero(), Vec3(0, omega, 0), centre);
   w.set_dt(1e-5);
   w.step(1000000);
@@ -168,11 +168,10 @@ TEST(WallMotion, BadInputIsRefused) {
   EXPECT_THROW(w.set_wall_vibration(0, Vec3(0, 0, 1), -1.0), std::invalid_argument);
   EXPECT_THROW(w.set_wall_vibration(0, Vec3(0, 0, INFINITY), 1.0), std::invalid_argument);
   EXPECT_THROW(w.set_wall_path(0, {}, {}, {}, Vec3::Zero()), std::invalid_argument);
-  EXPECT_THROW(w.set_wall_path(0, {0.0, 0.0}, {Vec3::Zero(), Vec3::Zero()}, {quat_identity(), quat_identity()},
-                               Vec3::Zero()),
-               std::invalid_argument);
+  EXPECT_THROW(
+      w.set_wall_path(0, {0.0, 0.0}, {Vec3::Zero(), Vec3::Zero()}, {quat_identity(), quat_identity()}, Vec3::Zero()),
+      std::invalid_argument);
   EXPECT_THROW(w.set_wall_path(0, {0.0}, {Vec3::Zero()}, {Quat(0, 0, 0, 0)}, Vec3::Zero()), std::invalid_argument);
-  EXPECT_THROW(w.set_wall_path(0, {0.0, 1.0}, {Vec3::Zero()}, {quat_identity()}, Vec3::Zero()),
-               std::invalid_argument);
+  EXPECT_THROW(w.set_wall_path(0, {0.0, 1.0}, {Vec3::Zero()}, {quat_identity()}, Vec3::Zero()), std::invalid_argument);
   EXPECT_EQ(w.wall_kinematics(0).velocity, Vec3::Zero());
 }

@@ -171,3 +171,37 @@ def test_moving_walls(grain, steel):
         w.set_wall_path(belt, times=[0.0, 0.0], displacements=[(0, 0, 0), (0, 0, 0)])
     with pytest.raises(ValueError, match="frequency"):
         w.set_wall_vibration(belt, amplitude=(0, 0, 1), frequency=-2.0)
+
+
+def test_walls_recorded_to_hdf5(grain, steel, tmp_path):
+    h5py = pytest.importorskip("h5py")
+    v, t = floor(2, 1.0)
+    w = cd.World()
+    w.set_interaction(grain, steel, restitution=0.5, friction=0.3)
+    plane = w.add_plane(point=(0, 0, -1), normal=(0, 0, 1), material=steel)
+    mesh = w.add_mesh(vertices=v, triangles=t, material=steel, one_sided=True)
+    w.add_body(cd.Template.sphere(radius=0.01, material=grain), position=(0.1, 0.0, 0.00998))
+    w.set_wall_motion(mesh, angular_velocity=(0, 0, 1.0), center=(0, 0, 0))
+    path = tmp_path / "walls.h5"
+    w.record(str(path), every=0.01)
+    w.dt = 1e-5
+    w.run(0.1, progress=False)
+    force, torque, pose = w.wall_force(mesh), w.wall_torque(mesh, about=(0, 0, 0)), w.wall_pose(mesh)
+    w.close()
+    with h5py.File(path, "r") as f:
+        assert f.attrs["format_version"] == 2
+        T = f["time"].shape[0]
+        assert T == 11
+        g = f["wall/1"]
+        assert g.attrs["kind"] == "mesh" and g.attrs["one_sided"] == 1
+        np.testing.assert_array_equal(g["vertices"][:], v)
+        np.testing.assert_array_equal(g["triangles"][:], t)
+        for name, width in (("position", 3), ("orientation", 4), ("force", 3), ("torque", 3)):
+            assert g[name].shape == (T, width)
+        np.testing.assert_array_equal(g["force"][-1], force)
+        np.testing.assert_allclose(g["torque"][-1], torque, rtol=0, atol=1e-18)
+        np.testing.assert_array_equal(g["orientation"][-1], pose["orientation"])
+        assert g["orientation"][-1][3] == pytest.approx(np.sin(0.05), abs=1e-12)
+        assert f["wall/0"].attrs["kind"] == "plane"
+        np.testing.assert_array_equal(f["wall/0/point"][-1], [0, 0, -1])
+        np.testing.assert_array_equal(f["wall/0/force"][:], np.zeros((T, 3)))

@@ -235,6 +235,11 @@ struct WorldState {
   mutable bool angular_velocity_valid = true;
 };
 
+// The contact loads on every wall (by wall id) at the last evaluation: the total force (minus the
+// forces its contacts put on the spheres), N, and its torque about the world origin, N m (the
+// contact couples included); about a point a: torque - a x force (core/src/world/queries.cpp).
+void wall_loads(const WorldModel& model, const WorldState& state, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+
 // Wall-clock seconds spent in each stage of step() (docs/performance.md "Where the time goes").
 struct StageTimes {
   double bodies = 0.0;          // per body: force and torque sums, half kicks, drift, members

@@ -107,22 +107,45 @@ std::vector<ContactRecord> World::contacts() const {
   return out;
 }
 
-// Sums over the wall's contacts in list order (deterministic).
+// Sums over the walls' contacts in list order (deterministic): the planes' touching pairs, then
+// the mesh contacts.
+void wall_loads(const WorldModel& model, const WorldState& state, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
+  force.assign(model.n_walls(), Vec3::Zero());
+  torque.assign(model.n_walls(), Vec3::Zero());
+  const PairList& wp = state.wall_pairs;
+  for (std::size_t k = 0; k < wp.size(); ++k) {
+    if (!wp.touching[k]) continue;
+    const int s = key_first(wp.key[k]), w = key_second(wp.key[k]), id = model.plane_wall_id[w];
+    const Wall& wall = model.walls[w];
+    const double r = model.sphere_radius[s];
+    const double overlap = r - (state.sphere_position[s] - wall.point).dot(wall.normal);
+    const Vec3 point = state.sphere_position[s] - (r - 0.5 * overlap) * wall.normal;
+    force[id] -= wp.force[k];
+    torque[id] -= point.cross(wp.force[k]);
+    if (wp.extended) torque[id] -= wp.couple[k];
+  }
+  const MeshContacts& mc = state.mesh_contacts;
+  for (std::size_t k = 0; k < mc.size(); ++k) {
+    const int id = model.mesh_wall_id[key_second(mc.list.key[k])];
+    force[id] -= mc.list.force[k];
+    torque[id] -= mc.point[k].cross(mc.list.force[k]);
+    if (mc.list.extended) torque[id] -= mc.list.couple[k];
+  }
+}
+
 Vec3 World::wall_force(int wall) const {
   if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
-  Vec3 f = Vec3::Zero();
-  for (const ContactRecord& c : contacts())
-    if (c.wall == wall) f -= c.force;
-  return f;
+  std::vector<Vec3> f, t;
+  wall_loads(model_, state_, f, t);
+  return f[wall];
 }
 
 Vec3 World::wall_torque(int wall, const Vec3& about) const {
   if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
   if (!about.allFinite()) fail("wall_torque needs a finite point (got ", fmt(about), ")");
-  Vec3 t = Vec3::Zero();
-  for (const ContactRecord& c : contacts())
-    if (c.wall == wall) t -= (c.point - about).cross(c.force) + c.rolling_torque + c.twisting_torque;
-  return t;
+  std::vector<Vec3> f, t;
+  wall_loads(model_, state_, f, t);
+  return t[wall] - about.cross(f[wall]);
 }
 
 // The same contacts as contacts(), counted: touching pairs, sphere pairs of one body left out.

@@ -29,7 +29,7 @@ using h5::take_error_stack;
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 static_assert(sizeof(Quat) == 4 * sizeof(double), "Quat must be four packed doubles");
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: the per-wall groups /wall/<k>/
 // Chunking of the per-frame datasets: a chunk holds whole frames (several when a frame is
 // small, so a chunk is about kTargetChunkBytes), and a frame larger than kMaxChunkBytes is split
 // along the body axis. No compression: writing speed first, and the float64 state of a DEM run
@@ -55,6 +55,13 @@ struct Hdf5Writer::Impl : h5::Ops {
   Handle time;  // (T) float64
   Handle step;  // (T) int64
   Series position, orientation, velocity, angular_velocity;
+  // Per wall id, (T, c) series: a plane's point and normal or a mesh's frame position and
+  // orientation, and the contact force and torque (about the origin) on it.
+  struct WallSeries {
+    bool mesh = false;
+    Handle pose_a, pose_b, force, torque;
+  };
+  std::vector<WallSeries> wall_series;
   hsize_t n_bodies = 0;
   hsize_t n_frames = 0;
 
@@ -119,6 +126,29 @@ struct Hdf5Writer::Impl : h5::Ops {
   void append_series(const Series& s, const double* data, const std::string& name) const {
     append(s.dataset.get(), {n_bodies, s.columns}, H5T_NATIVE_DOUBLE, data, name);
   }
+  // The walls' series of one frame (poses as placed at the frame's time, loads of the last
+  // evaluation), each dataset flushed.
+  void append_walls(const WorldModel& model, const WorldState& state) {
+    if (wall_series.empty()) return;
+    std::vector<Vec3> force, torque;
+    wall_loads(model, state, force, torque);
+    for (std::size_t id = 0; id < wall_series.size(); ++id) {
+      const WallSeries& w = wall_series[id];
+      const std::string name = "/wall/" + std::to_string(id) + "/";
+      const int i = model.wall_index[id];
+      if (w.mesh) {
+        append(w.pose_a.get(), {3}, H5T_NATIVE_DOUBLE, model.meshes[i].position.data(), name + "position");
+        append(w.pose_b.get(), {4}, H5T_NATIVE_DOUBLE, model.meshes[i].orientation.data(), name + "orientation");
+      } else {
+        append(w.pose_a.get(), {3}, H5T_NATIVE_DOUBLE, model.walls[i].point.data(), name + "point");
+        append(w.pose_b.get(), {3}, H5T_NATIVE_DOUBLE, model.walls[i].normal.data(), name + "normal");
+      }
+      append(w.force.get(), {3}, H5T_NATIVE_DOUBLE, force[id].data(), name + "force");
+      append(w.torque.get(), {3}, H5T_NATIVE_DOUBLE, torque[id].data(), name + "torque");
+      for (const Handle* d : {&w.pose_a, &w.pose_b, &w.force, &w.torque})
+        check(H5Dflush(d->get()), "flushing the frame's wall data");
+    }
+  }
 
   // Closes every object and the file; returns false if closing the file failed.
   bool close_all() {
@@ -126,6 +156,9 @@ struct Hdf5Writer::Impl : h5::Ops {
     for (Handle* h :
          {&time, &step, &position.dataset, &orientation.dataset, &velocity.dataset, &angular_velocity.dataset})
       if (h->reset() < 0) ok = false;
+    for (WallSeries& w : wall_series)
+      for (Handle* h : {&w.pose_a, &w.pose_b, &w.force, &w.torque})
+        if (h->reset() < 0) ok = false;
     if (file.reset() < 0) ok = false;
     state = State::ended;
     return ok;
@@ -190,7 +223,8 @@ void Hdf5Writer::Impl::write_scene(const WorldModel& model) {
     }
   }
 
-  // Walls (zero-length datasets when there are none).
+  // Walls: the planes at the start (zero-length datasets when there are none), then a group per
+  // wall id.
   {
     Handle grp = group(root, "wall");
     const auto& walls = model.walls;
@@ -205,6 +239,34 @@ void Hdf5Writer::Impl::write_scene(const WorldModel& model) {
     dataset(grp.get(), "point", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {w, 3}, point.data());
     dataset(grp.get(), "normal", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {w, 3}, normal.data());
     dataset(grp.get(), "material", H5T_STD_I32LE, H5T_NATIVE_INT, {w}, material.data());
+    // Per wall id: what it is, a mesh's triangles once, and the per-frame series.
+    wall_series.resize(model.n_walls());
+    for (int id = 0; id < model.n_walls(); ++id) {
+      Handle wg = group(grp.get(), std::to_string(id));
+      WallSeries& ws = wall_series[id];
+      ws.mesh = model.wall_is_mesh[id] != 0;
+      const int i = model.wall_index[id];
+      if (ws.mesh) {
+        const MeshWall& m = model.meshes[i];
+        attr_string(wg.get(), "kind", "mesh");
+        attr_int(wg.get(), "material", m.material);
+        attr_int(wg.get(), "one_sided", m.one_sided ? 1 : 0);
+        dataset(wg.get(), "vertices", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {m.vertices.size(), 3},
+                m.vertices.front().data());
+        std::vector<int> tri;
+        for (const auto& t : m.triangles) tri.insert(tri.end(), t.begin(), t.end());
+        dataset(wg.get(), "triangles", H5T_STD_I32LE, H5T_NATIVE_INT, {m.triangles.size(), 3}, tri.data());
+        ws.pose_a = extendible(wg.get(), "position", H5T_IEEE_F64LE, {3}, 8);
+        ws.pose_b = extendible(wg.get(), "orientation", H5T_IEEE_F64LE, {4}, 8);
+      } else {
+        attr_string(wg.get(), "kind", "plane");
+        attr_int(wg.get(), "material", model.walls[i].material);
+        ws.pose_a = extendible(wg.get(), "point", H5T_IEEE_F64LE, {3}, 8);
+        ws.pose_b = extendible(wg.get(), "normal", H5T_IEEE_F64LE, {3}, 8);
+      }
+      ws.force = extendible(wg.get(), "force", H5T_IEEE_F64LE, {3}, 8);
+      ws.torque = extendible(wg.get(), "torque", H5T_IEEE_F64LE, {3}, 8);
+    }
   }
 
   // Interactions, one group per material pair.
@@ -304,6 +366,7 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
   const std::int64_t step = state.steps;
   im.append(im.step.get(), {}, H5T_NATIVE_INT64, &step, "/step");
+  im.append_walls(model, state);
   for (const Handle* d :
        {&im.position.dataset, &im.orientation.dataset, &im.velocity.dataset, &im.angular_velocity.dataset, &im.step})
     im.check(H5Dflush(d->get()), "flushing the frame's data");

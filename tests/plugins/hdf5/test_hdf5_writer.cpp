@@ -299,7 +299,7 @@ TEST_F(Hdf5WriterTest, WritesSceneAndFramesExactly) {
 
   // Root attributes.
   EXPECT_EQ(attr_string(f, "/", "format"), "clumpdem-trajectory");
-  EXPECT_EQ(attr_int(f, "/", "format_version"), 1);
+  EXPECT_EQ(attr_int(f, "/", "format_version"), 2);
   EXPECT_EQ(attr_string(f, "/", "units"), "SI (m, kg, s, N, rad)");
   EXPECT_EQ(attr_string(f, "/", "orientation_convention"), "(w, x, y, z), body (principal) frame to world");
   EXPECT_EQ(attr_double(f, "/", "time_step"), w.dt());
