@@ -185,6 +185,16 @@ struct PairList {
   void replace_keys(std::vector<std::uint64_t>& keys);
 };
 
+// One contact of a sphere with a mesh as the contact rule finds it (stages::mesh_hits()), in the
+// mesh frame: the closest point on the surface, the
+// unit normal from it to the sphere centre, the distance, the feature (kind 0 face: triangle id;
+// 1 edge: edge id; 2 vertex: vertex id) and the triangle it came from.
+struct MeshHit {
+  Vec3 point, normal;
+  double distance;
+  int kind, feature, triangle;
+};
+
 // Sphere-mesh candidates (neighbour lists, at rebuilds): per (sphere << 32) | mesh key, sorted,
 // the triangles within the skin, sorted: triangle[first[k] .. first[k + 1]).
 struct MeshCandidates {
@@ -281,6 +291,11 @@ struct WorldWorkspace {
   // within which its motion matters (World::note_walls_at_rebuild).
   std::vector<WallKinematics> rebuild_wall_kinematics;
   std::vector<double> wall_reach;
+  // Scratch of the mesh contacts (their capacity kept from step to step): the lists being
+  // filled (swapped with WorldState::mesh_contacts), one sphere's hits and their normals.
+  MeshContacts mesh_spare;
+  std::vector<MeshHit> mesh_hits;
+  std::vector<Vec3> mesh_normals;
   StageTimes stage_times;
 };
 

@@ -112,10 +112,17 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   if (!model.meshes.empty() || mc.size() > 0) {
     using detail::scalar::lanes;
     using detail::scalar::vec;
-    MeshContacts next;
+    // Filled in the workspace's spare lists (their capacity kept), then swapped in.
+    MeshContacts& next = work.mesh_spare;
+    for (PairList* l : {&next.list}) {
+      l->key.clear(), l->xi.clear(), l->force.clear(), l->touching.clear(), l->rolling.clear();
+      l->couple.clear(), l->twisting_couple.clear(), l->twisting.clear(), l->cohesion.clear();
+    }
+    next.normal.clear(), next.point.clear(), next.overlap.clear();
     next.list.extended = model.extended;
     const MeshCandidates& cand = state.mesh_candidates;
-    std::vector<MeshHit> hits;
+    std::vector<MeshHit>& hits = work.mesh_hits;
+    std::vector<Vec3>& normals = work.mesh_normals;
     std::vector<int> match;
     std::vector<std::uint8_t> taken;
     std::size_t old = 0;
@@ -130,8 +137,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       const double rs = model.sphere_radius[s];
       mesh_hits(m, rot.transpose() * (state.sphere_position[s] - m.position), rs + (model.jkr ? model.jkr_reach : 0.0),
                 &cand.triangle[cand.first[k]], static_cast<int>(cand.first[k + 1] - cand.first[k]), hits);
+      if (hits.empty()) continue;
       // Greedy: the pair (hit, old contact) of largest normal dot product first.
-      std::vector<Vec3> normals;
+      normals.clear();
       for (const MeshHit& hit : hits) normals.push_back(rot * hit.normal);
       match.assign(hits.size(), -1);
       taken.assign(old_end - old, 0);
@@ -177,7 +185,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         next.overlap.push_back(overlap);
       }
     }
-    mc = std::move(next);
+    std::swap(mc, next);
   }
 
   // Body-pair damping (option): every touching pair of bodies (or body and wall) is damped as

@@ -234,14 +234,14 @@ void World::check_initial_overlaps() {
   }
   // Mesh walls: the contacts the contact rule would make (stages::mesh_hits()).
   const MeshCandidates& mc = state_.mesh_candidates;
-  std::vector<stages::MeshHit> hits;
+  std::vector<MeshHit> hits;
   for (std::size_t k = 0; k < mc.size(); ++k) {
     const int s = key_first(mc.key[k]), mi = key_second(mc.key[k]);
     const MeshWall& m = model_.meshes[mi];
     const double r = model_.sphere_radius[s];
     stages::mesh_hits(m, quat_to_matrix(m.orientation).transpose() * (state_.sphere_position[s] - m.position), r,
                       &mc.triangle[mc.first[k]], static_cast<int>(mc.first[k + 1] - mc.first[k]), hits);
-    for (const stages::MeshHit& hit : hits)
+    for (const MeshHit& hit : hits)
       consider(r - hit.distance, r, [&] {
         return "body " + std::to_string(model_.sphere_body[s]) + " and wall " + std::to_string(model_.mesh_wall_id[mi]);
       });

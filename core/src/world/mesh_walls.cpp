@@ -143,7 +143,8 @@ Closest closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 
 void mesh_hits(const MeshWall& m, const Vec3& c, double reach, const int* tris, int n_tris, std::vector<MeshHit>& out) {
   out.clear();
-  std::vector<MeshHit> hits;
+  thread_local std::vector<MeshHit> hits;  // scratch, its capacity kept
+  hits.clear();
   for (int e = 0; e < n_tris; ++e) {
     const int t = tris[e];
     const auto& tr = m.triangles[t];

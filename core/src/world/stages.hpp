@@ -135,14 +135,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
 // orientation): std::invalid_argument for bad input; the midphase built (brute force if null).
 MeshWall make_mesh_wall(const TriangleMesh& mesh, double scale, const Vec3& position, const Quat& orientation,
                         int material, bool one_sided, std::shared_ptr<MeshMidphase> midphase);
-// One contact of a sphere with a mesh, in the mesh frame: the closest point on the surface, the
-// unit normal from it to the sphere centre, the distance, the feature (kind 0 face: triangle id;
-// 1 edge: edge id; 2 vertex: vertex id) and the triangle it came from.
-struct MeshHit {
-  Vec3 point, normal;
-  double distance;
-  int kind, feature, triangle;
-};
 // The contacts of a sphere centred at c (mesh frame) with the candidate triangles tris[0 .. n)
 // (ascending), those closer than `reach`: every face hit, then one hit per edge or vertex
 // unless the surface around it lies behind the tangent plane of a kept hit (docs/method.md
