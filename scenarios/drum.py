@@ -33,7 +33,7 @@ import numpy as np
 R_DRUM, LENGTH, N_AROUND, N_ALONG, N_RINGS = 0.05, 0.03, 96, 8, 12
 RADIUS, DENSITY, SPACING = 1.5e-3, 2500.0, 3.9e-3
 FILL_RADIUS, FILL_HALF_LENGTH = 0.046, 0.0135
-SAMPLE_EVERY = 0.05
+SAMPLE_EVERY = 0.05  # s between measurements (and frames)
 
 
 # --- geometry ---------------------------------------------------------------------------------------
@@ -181,12 +181,13 @@ def main() -> int:
     if args.out:
         if os.path.exists(args.out):
             os.remove(args.out)
-        world.record(args.out, every=SAMPLE_EVERY)
+        world.record(args.out, every=min(SAMPLE_EVERY, args.duration))
     print(f"drum: {len(tris)} triangles ({args.stl}), {world.n_bodies} spheres, omega = {omega:.6g} rad/s, "
           f"dt = {args.dt:g} s, {args.duration:g} s", flush=True)
 
-    steps_per_sample = int(round(SAMPLE_EVERY / args.dt))
-    n_samples = int(round(args.duration / SAMPLE_EVERY))
+    every = min(SAMPLE_EVERY, args.duration)  # a shorter run is measured once, at its end
+    steps_per_sample = int(round(every / args.dt))
+    n_samples = int(round(args.duration / every))
     angles_c, angles_s, torques, times = [], [], [], []
     loop = 0.0
     for k in range(n_samples):

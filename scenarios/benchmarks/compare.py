@@ -76,7 +76,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-CASES = ("settle_spheres", "settle_clumps")
+CASES = ("settle_spheres", "settle_clumps", "drum")
 PEERS = ("liggghts", "lammps", "yade")
 EXECUTABLES = {"liggghts": "liggghts", "lammps": "lmp", "yade": "yade"}
 LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
@@ -204,6 +204,125 @@ def summarize(runs: list[dict]) -> dict:
     return s
 
 
+def drum_case(args) -> int:
+    """The drum (../shared/benchmarks/drum/): clumpdem's scenarios/drum.py and LIGGGHTS's in.drum
+    side by side, repetitions interleaved; the angles of repose of both measured by the same
+    functions (scenarios/drum.py) from their positions every 0.05 s over [--measure-from,
+    --duration], the torque on the drum about its axis (LIGGGHTS: fix mesh/surface/stress's
+    torque about its reference point, the axis, y component), and the loop time."""
+    sys.path.insert(0, os.path.join(ROOT, "scenarios"))
+    import numpy as np
+    import drum
+
+    case_dir = os.path.abspath(os.path.join(args.shared, "drum"))
+    requested = [] if args.peers.strip().lower() in ("", "none") else [p.strip().lower() for p in args.peers.split(",")]
+    peers = [p for p in requested if p == "liggghts" and shutil.which("liggghts")]
+    for p in requested:
+        if p not in peers:
+            print(f"note: {p} skipped for the drum (only LIGGGHTS has a drum input, and it must be installed)")
+    env = dict(os.environ, OMP_NUM_THREADS=str(args.threads))
+    runs = []
+    for rep in range(args.reps):
+        with tempfile.TemporaryDirectory(prefix="drum_clumpdem_") as tmp:
+            out = os.path.join(tmp, "result.json")
+            cmd = [args.python, os.path.join(ROOT, "scenarios", "drum.py"), "--duration", str(args.duration),
+                   "--measure-from", str(args.measure_from), "--stl", os.path.join(tmp, "drum.stl"), "--out", "",
+                   "--png", "", "--json", out, "--threads", str(args.threads)]
+            r = run_child(cmd, tmp, env, os.path.join(tmp, "log.txt"), args.timeout)
+            if r["rc"] == 0:
+                with open(out) as f:
+                    res = json.load(f)
+                res["peak_rss_bytes"] = r["peak_rss_bytes"]
+                runs.append(res)
+            else:
+                print(f"clumpdem failed (rc {r['rc']}):\n{r['output'][-2000:]}")
+        for peer in peers:
+            tmp = tempfile.mkdtemp(prefix="drum_liggghts_")
+            try:
+                for name in ("in.drum", "drum.stl"):
+                    shutil.copy(os.path.join(case_dir, "liggghts", name), tmp)
+                os.makedirs(os.path.join(tmp, "post"))
+                cmd = ["liggghts", "-in", "in.drum", "-var", "period", "2.0", "-var", "tend", str(args.duration)]
+                r = run_child(cmd, tmp, dict(os.environ, OMP_NUM_THREADS="1"), os.path.join(tmp, "log.txt"),
+                              args.timeout)
+                if r["rc"] != 0:
+                    print(f"liggghts failed (rc {r['rc']}):\n{r['output'][-2000:]}")
+                    continue
+                res = parse_liggghts_drum(r["output"], os.path.join(tmp, "post"), args, drum, np)
+                res["peak_rss_bytes"] = r["peak_rss_bytes"]
+                runs.append(res)
+            finally:
+                if not args.keep:
+                    shutil.rmtree(tmp, ignore_errors=True)
+    print(f"drum, {args.duration:g} s, measured over [{args.measure_from:g}, {args.duration:g}] s, "
+          f"{args.reps} rep(s), isa={isa()}")
+    print(f"{'code':10s} {'spheres':>7s} {'loop_s':>8s} {'sphere-steps/s':>15s} {'centroid deg':>14s} "
+          f"{'surface deg':>13s} {'torque N m':>18s}")
+    for r in runs:
+        a, b, t = r["angle_centroid_deg"], r["angle_surface_deg"], r["torque_on_drum_Nm"]
+        print(f"{r['code']:10s} {r['spheres']:7d} {r['loop_s']:8.1f} {r['sphere_steps_per_s']:15.4g} "
+              f"{a['mean']:7.2f}+-{a['std']:4.2f} {b['mean']:6.2f}+-{b['std']:4.2f} "
+              f"{t['mean']:10.4g}+-{t['std']:.2g}")
+    by_code = {}
+    for r in runs:
+        by_code.setdefault(r["code"], []).append(r["sphere_steps_per_s"])
+    if "clumpdem" in by_code and "liggghts" in by_code:
+        pairs = [c / l for c, l in zip(by_code["clumpdem"], by_code["liggghts"])]
+        print(f"speed clumpdem / liggghts: median {statistics.median(pairs):.3g} (paired, per rep: "
+              + ", ".join(f"{x:.3g}" for x in pairs) + ")")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"case": "drum", "isa": isa(), "runs": runs}, f, indent=1)
+    return 0 if runs else 1
+
+
+def isa() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((ln for ln in f if ln.startswith("flags")), "")
+    except OSError:
+        return "unknown"
+    return "avx512f" if " avx512f" in flags else ("avx2" if " avx2" in flags else "sse2")
+
+
+def parse_liggghts_drum(text: str, post: str, args, drum, np) -> dict:
+    """Loop time, the thermo torque (f_cad[5], printed as cad[5]: y component about the axis) and
+    the dumps' angles."""
+    lines = text.splitlines()
+    loops = [LOOP_RE.search(line) for line in lines]
+    loops = [m for m in loops if m]
+    m = loops[-1]
+    loop, steps, atoms = float(m.group(1)), int(m.group(3)), int(m.group(4))
+    dt = 1e-5
+    header, torques = None, []
+    for line in lines:
+        tok = line.split()
+        if tok and tok[0] == "Step":
+            header = tok
+        elif header and len(tok) == len(header):
+            try:
+                row = dict(zip(header, (float(t) for t in tok)))
+            except ValueError:
+                continue
+            key = "cad[5]" if "cad[5]" in row else "f_cad[5]"  # LIGGGHTS 3.8 drops the f_
+            if row["Step"] * dt >= args.measure_from - 1e-9 and key in row:
+                torques.append(row[key])
+    angles_c, angles_s = [], []
+    for name in sorted(os.listdir(post)):
+        step = int(re.sub(r"\D", "", name) or -1)
+        if step * dt < args.measure_from - 1e-9:
+            continue
+        with open(os.path.join(post, name)) as f:
+            rows = f.read().splitlines()
+        start = next(i for i, ln in enumerate(rows) if ln.startswith("ITEM: ATOMS")) + 1
+        p = np.array([[float(v) for v in ln.split()[1:4]] for ln in rows[start:] if ln.strip()])
+        angles_c.append(drum.centroid_angle(p))
+        angles_s.append(drum.surface_angle(p))
+    return {"code": "liggghts", "spheres": atoms, "steps": steps, "loop_s": loop,
+            "sphere_steps_per_s": atoms * steps / loop, "angle_centroid_deg": drum.summary(angles_c),
+            "angle_surface_deg": drum.summary(angles_s), "torque_on_drum_Nm": drum.summary(torques)}
+
+
 def fmt(x, spec=".3g", missing="-"):
     return missing if x is None else format(x, spec)
 
@@ -231,7 +350,11 @@ def main() -> int:
                          "clumpdem once per model in each rep; the peers run without (default none)")
     ap.add_argument("--rolling-friction", type=float, default=None,
                     help=f"clumpdem's rolling friction mu_r with a rolling model (default {ROLLING_FRICTION})")
+    ap.add_argument("--duration", type=float, default=4.0, help="drum: simulated seconds (default 4)")
+    ap.add_argument("--measure-from", type=float, default=2.5, help="drum: start of the measurement, s")
     args = ap.parse_args()
+    if args.case == "drum":
+        return drum_case(args)
     if args.nz is None:
         args.nz = 10 if args.case == "settle_spheres" else 5
     case_dir = os.path.abspath(os.path.join(args.shared, args.case))

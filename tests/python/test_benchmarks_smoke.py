@@ -66,3 +66,18 @@ def test_compare_with_installed_peers(tmp_path):
         s = data["summary"][p]
         assert s["ok_runs"] == 1 and s["n_spheres"] == 1600 and s["median"] > 0 and s["peak_rss_per_sphere"] > 0
         assert s["clumpdem_ratio"] > 0
+
+
+def test_drum_scenario_smoke(tmp_path):
+    # 2640 spheres in the turning STL drum for 100 steps: the figures printed, the files written.
+    js = tmp_path / "drum.json"
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/drum.py"), "--duration", "0.001",
+                          "--measure-from", "0", "--stl", str(tmp_path / "drum.stl"), "--out",
+                          str(tmp_path / "drum.h5"), "--png", str(tmp_path / "drum.png"), "--json", str(js)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "3840 triangles" in out.stdout and "2640 spheres" in out.stdout
+    assert "dynamic angle of repose" in out.stdout and "sphere_steps_per_s=" in out.stdout
+    r = json.loads(js.read_text())
+    assert r["spheres"] == 2640 and r["steps"] == 100 and r["angle_centroid_deg"]["n"] == 1
+    assert (tmp_path / "drum.png").stat().st_size > 10000 and (tmp_path / "drum.h5").exists()
