@@ -7,6 +7,6 @@ target_compile_options(clumpdem_settle PRIVATE -Wall -Wextra)
 # Template-building stages (mesh check, voxelisation, placement, union mass); the mesh
 # generators are the tests' own, from a header free of GoogleTest.
 add_executable(clumpdem_shapes shapes.cpp)
-target_include_directories(clumpdem_shapes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/mesh)
+target_include_directories(clumpdem_shapes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_link_libraries(clumpdem_shapes PRIVATE clumpdem::core)
 target_compile_options(clumpdem_shapes PRIVATE -Wall -Wextra)

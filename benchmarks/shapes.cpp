@@ -21,7 +21,8 @@
 #include "clumpdem/sphere_placement.hpp"
 #include "clumpdem/union_mass.hpp"
 #include "clumpdem/voxel_grid.hpp"
-#include "mesh_shapes.hpp"
+#include "mass/paper_clump.hpp"
+#include "mesh/mesh_shapes.hpp"
 
 using namespace clumpdem;
 
@@ -89,19 +90,10 @@ int main(int argc, char** argv) {
                 a == PlacementOptions::Algorithm::medial ? "medial" : "surface", n, s);
   }
 
-  // The paper's kind of clump: members of radius R/8 on a 16^3 grid filling a sphere of radius R.
-  const double big = 0.03, r = big / 8.0, step = 2.0 * big / 16.0;
+  // The paper's kind of clump (1736 members of radius R/8 filling a sphere of R = 0.03 m).
   std::vector<Vec3> c;
   std::vector<double> rr;
-  for (int i = 0; i < 16; ++i)
-    for (int j = 0; j < 16; ++j)
-      for (int k = 0; k < 16; ++k) {
-        const Vec3 p = step * Vec3(i + 0.5 - 8, j + 0.5 - 8, k + 0.5 - 8);
-        if (p.norm() <= big - 0.55 * r) {
-          c.push_back(p);
-          rr.push_back(r);
-        }
-      }
+  clumpdem_test::paper_clump(0.03, c, rr);
   for (int h : {3, 5, 7}) {
     long cells = 0;
     const double s = best_of(repeat, [&] { cells = union_mass_properties(c, rr, 500.0, h).cells; });

@@ -297,6 +297,7 @@ class World {
   enum class Edit { interaction, wall, body, broadphase, load };
   void invalidate(Edit edit);
   void rebuild_neighbors();
+  int register_wall(bool mesh, int index);
   // Moving walls (wall_motion.cpp).
   void check_wall(int wall) const;
   void set_motion(int wall, WallMotion motion);

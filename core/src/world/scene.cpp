@@ -60,11 +60,17 @@ int World::add_plane(const Vec3& point, const Vec3& normal, const Material& mate
       fail("body ", model_.sphere_body[s], " (sphere centre ", fmt(state_.sphere_position[s]),
            ") would lie outside the plane through ", fmt(point), " with inward normal ", fmt(w.normal));
   w.material = material_index(material);
-  const int id = model_.n_walls();
   model_.walls.push_back(w);
-  model_.plane_wall_id.push_back(id);
-  model_.wall_is_mesh.push_back(0);
-  model_.wall_index.push_back(static_cast<int>(model_.walls.size()) - 1);
+  return register_wall(false, static_cast<int>(model_.walls.size()) - 1);
+}
+
+// The next wall id for the plane or mesh just appended at `index`: the id tables, an empty
+// motion once some wall has one.
+int World::register_wall(bool mesh, int index) {
+  const int id = model_.n_walls();
+  (mesh ? model_.mesh_wall_id : model_.plane_wall_id).push_back(id);
+  model_.wall_is_mesh.push_back(mesh ? 1 : 0);
+  model_.wall_index.push_back(index);
   if (!model_.wall_motion.empty()) {
     model_.wall_motion.emplace_back();
     model_.wall_kinematics.emplace_back();
@@ -78,17 +84,8 @@ int World::add_mesh(const TriangleMesh& mesh, const Material& material, double s
   if (material.id == 0) fail("material was not made with Material::make");
   MeshWall w = stages::make_mesh_wall(mesh, scale, position, orientation, 0, one_sided, std::move(midphase));
   w.material = material_index(material);
-  const int id = model_.n_walls();
   model_.meshes.push_back(std::move(w));
-  model_.mesh_wall_id.push_back(id);
-  model_.wall_is_mesh.push_back(1);
-  model_.wall_index.push_back(static_cast<int>(model_.meshes.size()) - 1);
-  if (!model_.wall_motion.empty()) {
-    model_.wall_motion.emplace_back();
-    model_.wall_kinematics.emplace_back();
-  }
-  invalidate(Edit::wall);
-  return id;
+  return register_wall(true, static_cast<int>(model_.meshes.size()) - 1);
 }
 
 int World::add_box(const Vec3& lower, const Vec3& upper, const Material& material) {

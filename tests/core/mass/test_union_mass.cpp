@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "mass/paper_clump.hpp"
 #include "clumpdem/union_mass.hpp"
 #include "test_util.hpp"
 
@@ -368,20 +369,9 @@ TEST(UnionMass, DeterministicRepeatedCalls) {
 // The paper's kind of clump: ~1600 spheres of radius 1/16 of the body's diameter filling a
 // sphere (centres on a 16^3 grid), at accuracy 3, 5, 7.
 TEST(UnionMass, PaperSizedClumpCostAndBounds) {
-  const double big = 0.03;               // body radius, m (the paper's bodies)
-  const double r = big / 8.0;            // member radius
-  const double step = 2.0 * big / 16.0;  // dim = 16 grid
   std::vector<Vec3> c;
   std::vector<double> rr;
-  for (int i = 0; i < 16; ++i)
-    for (int j = 0; j < 16; ++j)
-      for (int k = 0; k < 16; ++k) {
-        const Vec3 p = step * Vec3(i + 0.5 - 8, j + 0.5 - 8, k + 0.5 - 8);
-        if (p.norm() <= big - 0.55 * r) {
-          c.push_back(p);
-          rr.push_back(r);
-        }
-      }
+  clumpdem_test::paper_clump(0.03, c, rr);  // the paper's bodies: radius 0.03 m
   note("paper_clump_spheres", static_cast<double>(c.size()));
   ASSERT_GT(c.size(), 1400u);
   ASSERT_LT(c.size(), 1900u);
