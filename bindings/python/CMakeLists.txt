@@ -38,7 +38,7 @@ if(CLUMPDEM_WITH_OPENMP)
   target_link_libraries(clumpdem_core_shared PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
-pybind11_add_module(_core src/module.cpp)
+pybind11_add_module(_core src/module.cpp src/walls.cpp)
 target_link_libraries(_core PRIVATE clumpdem_core_shared)
 set(_modules _core)
 

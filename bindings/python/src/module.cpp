@@ -30,8 +30,11 @@
 #include "clumpdem/text.hpp"
 #include "clumpdem/union_mass.hpp"
 #include "clumpdem/world.hpp"
+#include "arrays.hpp"
 #include "handoff.hpp"
+using clumpdem::py_arrays::to_points;
 #include "vector_caster.hpp"
+#include "walls.hpp"
 
 namespace py = pybind11;
 using namespace clumpdem;
@@ -52,25 +55,6 @@ template <typename T>
 py::array_t<T> to_array_1d(const std::vector<T>& v) {
   py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
   if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(T));
-  return out;
-}
-
-// (n x 3) array-like to centres; clear error on a wrong shape.
-std::vector<Vec3> to_points(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
-                            const char* what = "sphere centres") {
-  if (!a || a.ndim() != 2 || a.shape(1) != 3)
-    fail(what, " must be an (n, 3) array (got ", a ? a.ndim() : 0, " dimensions)");
-  std::vector<Vec3> out(a.shape(0));
-  for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
-  return out;
-}
-
-// A wall id, or a sequence of them (a box's six).
-std::vector<int> wall_ids(const py::object& wall) {
-  if (py::isinstance<py::int_>(wall)) return {wall.cast<int>()};
-  std::vector<int> out;
-  for (const py::handle& h : wall) out.push_back(h.cast<int>());
-  if (out.empty()) fail("wall: an id or a non-empty sequence of ids");
   return out;
 }
 
@@ -675,7 +659,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("material", &Template::material);
 
   // --- World ------------------------------------------------------------------------------
-  py::class_<World>(m, "World", "The simulation: bodies, walls, interactions, integrator, recording.")
+  py::class_<World> world(m, "World", "The simulation: bodies, walls, interactions, integrator, recording.");
+  world
       .def(py::init([](Vec3 gravity, const std::string& broadphase, std::optional<int> threads) {
              auto w = std::make_unique<World>(gravity);
              w->set_broadphase(make_broadphase(broadphase));
@@ -742,124 +727,10 @@ PYBIND11_MODULE(_core, m) {
            "cohesion_model= (none, sjkr, jkr, dmt), and their parameters (clumpdem.contact_models(); "
            "docs/method.md \"Contact sub-models\"). A keyword given as None takes its default.")
       .def("add_plane", &World::add_plane, py::kw_only(), py::arg("point"), py::arg("normal"), py::arg("material"))
-      .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"))
-      .def(
-          "add_mesh",
-          [](World& w, std::optional<std::string> path, std::optional<py::object> vertices,
-             std::optional<py::object> triangles, const Material& material, double scale, Vec3 position,
-             Quat orientation, bool one_sided, const std::string& midphase) {
-            std::shared_ptr<MeshMidphase> mid;
-            if (midphase == "bullet")
-              mid = handoff::take<std::shared_ptr<MeshMidphase>>(
-                  handoff::plugin("_bullet").attr("make_mesh_midphase")(), handoff::mesh_midphase);
-            else if (midphase != "brute_force")
-              fail("unknown mesh midphase '", midphase, "' (choose 'bullet' or 'brute_force')");
-            TriangleMesh mesh;
-            if (path) {
-              if (vertices || triangles) fail("add_mesh takes a path or vertices= and triangles=, not both");
-              mesh = TriangleMesh::read(*path);
-            } else {
-              if (!vertices || !triangles) fail("add_mesh needs a path, or both vertices= and triangles=");
-              mesh.vertices = to_points(
-                  py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*vertices), "mesh vertices");
-              const auto t = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(*triangles);
-              if (!t || t.ndim() != 2 || t.shape(1) != 3) fail("mesh triangles must be an (n, 3) integer array");
-              for (py::ssize_t i = 0; i < t.shape(0); ++i) {
-                std::array<int, 3> tri{};
-                for (int k = 0; k < 3; ++k) {
-                  const std::int64_t v = t.at(i, k);
-                  if (v < 0 || v >= static_cast<std::int64_t>(mesh.vertices.size()))
-                    fail("mesh triangle ", i, " has vertex index ", v, " out of range [0, ", mesh.vertices.size(), ")");
-                  tri[k] = static_cast<int>(v);
-                }
-                mesh.triangles.push_back(tri);
-              }
-            }
-            return w.add_mesh(mesh, material, scale, position, orientation, one_sided, std::move(mid));
-          },
-          py::arg("path") = py::none(), py::kw_only(), py::arg("vertices") = py::none(),
-          py::arg("triangles") = py::none(), py::arg("material"), py::arg("scale") = 1.0,
-          py::arg("position") = Vec3::Zero(), py::arg("orientation") = quat_identity(), py::arg("one_sided") = false,
-          py::arg("midphase") = "bullet",
-          "A triangle-mesh wall from an STL (ASCII or binary) or OBJ file, or from vertices (n, 3) and "
-          "triangles (m, 3); vertices times scale, in a frame at position with orientation (w, x, y, z). "
-          "Open surfaces allowed; two-sided unless one_sided (contacts only on the side of the triangles' "
-          "normals). midphase: 'bullet' (Bullet's bounding-volume tree, the default) or 'brute_force' (every "
-          "triangle tested; the same contacts). Returns the wall id (docs/python-api.md \"Walls\").")
-      .def_property_readonly("n_walls", &World::n_walls, "walls (planes and meshes) in the world")
-      .def(
-          "set_wall_motion",
-          [](World& w, const py::object& wall, Vec3 velocity, Vec3 angular_velocity, Vec3 center) {
-            for (int id : wall_ids(wall)) w.set_wall_motion(id, velocity, angular_velocity, center);
-          },
-          py::arg("wall"), py::kw_only(), py::arg("velocity") = Vec3::Zero(),
-          py::arg("angular_velocity") = Vec3::Zero(), py::arg("center") = Vec3::Zero(),
-          "Rigid motion of a wall (an id, or a sequence of ids such as a box's six) from its pose now: velocity "
-          "(m/s) of the point center (m) and angular velocity (rad/s) about it; zeros stop it "
-          "(docs/python-api.md \"Moving walls\").")
-      .def(
-          "set_wall_vibration",
-          [](World& w, const py::object& wall, Vec3 amplitude, double frequency, double phase) {
-            for (int id : wall_ids(wall)) w.set_wall_vibration(id, amplitude, frequency, phase);
-          },
-          py::arg("wall"), py::kw_only(), py::arg("amplitude"), py::arg("frequency"), py::arg("phase") = 0.0,
-          "Sinusoidal vibration from the pose now: displacement amplitude * (sin(2 pi f tau + phase) - sin(phase)).")
-      .def(
-          "set_wall_path",
-          [](World& w, const py::object& wall, std::vector<double> times, const py::object& displacements,
-             const py::object& rotations, Vec3 center) {
-            const std::vector<Vec3> d =
-                to_points(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(displacements),
-                          "wall path displacements");
-            std::vector<Quat> q;
-            if (rotations.is_none()) {
-              q.assign(times.size(), quat_identity());
-            } else {
-              const auto r = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(rotations);
-              if (!r || r.ndim() != 2 || r.shape(1) != 4)
-                fail("wall path rotations must be an (n, 4) array (w, x, y, z)");
-              for (py::ssize_t i = 0; i < r.shape(0); ++i)
-                q.emplace_back(r.at(i, 0), r.at(i, 1), r.at(i, 2), r.at(i, 3));
-            }
-            for (int id : wall_ids(wall)) w.set_wall_path(id, times, d, q, center);
-          },
-          py::arg("wall"), py::kw_only(), py::arg("times"), py::arg("displacements"), py::arg("rotations") = py::none(),
-          py::arg("center") = Vec3::Zero(),
-          "Piecewise-linear motion from the pose now: at times tau_i (s, increasing) the displacement d_i (m) and "
-          "rotation q_i ((w, x, y, z), about center), linear and slerp between, held outside.")
-      .def(
-          "wall_kinematics",
-          [](const World& w, int wall) {
-            const WallKinematics k = w.wall_kinematics(wall);
-            py::dict d;
-            d["displacement"] = k.displacement;
-            d["rotation"] = k.rotation;
-            d["velocity"] = k.velocity;
-            d["angular_velocity"] = k.angular_velocity;
-            d["center"] = k.center;
-            return d;
-          },
-          py::arg("wall"), "the wall's motion now: displacement and rotation from its base pose, velocity, ...")
-      .def(
-          "wall_pose",
-          [](const World& w, int wall) {
-            if (wall < 0 || wall >= w.n_walls()) fail("no wall ", wall, " (the world has ", w.n_walls(), ")");
-            py::dict d;
-            const auto& ids = w.mesh_wall_ids();
-            const auto it = std::find(ids.begin(), ids.end(), wall);
-            if (it != ids.end()) {
-              const MeshWall& m = w.meshes()[it - ids.begin()];
-              d["position"] = m.position;
-              d["orientation"] = m.orientation;
-            } else {
-              const auto& pids = w.plane_wall_ids();
-              const Wall& p = w.walls()[std::find(pids.begin(), pids.end(), wall) - pids.begin()];
-              d["point"] = p.point;
-              d["normal"] = p.normal;
-            }
-            return d;
-          },
-          py::arg("wall"), "a plane's point and normal, or a mesh's frame (position, orientation), now")
+      .def("add_box", &World::add_box, py::kw_only(), py::arg("lower"), py::arg("upper"), py::arg("material"));
+  bind_walls(world);  // add_mesh, wall motions, loads and poses (walls.cpp)
+  world
+
       .def(
           "wall_force", [](const World& w, int wall) { return w.wall_force(wall); }, py::arg("wall"),
           "total contact force on the wall at the last evaluation, N")

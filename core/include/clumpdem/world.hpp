@@ -224,6 +224,8 @@ class World {
   const std::vector<Wall>& walls() const { return model_.walls; }  // the planes
   const std::vector<MeshWall>& meshes() const { return model_.meshes; }
   int n_walls() const { return model_.n_walls(); }
+  // std::invalid_argument "no wall <id> (the world has <n>)" unless 0 <= wall < n_walls().
+  void check_wall(int wall) const;
   // The wall ids of the planes (walls()[k] has id plane_wall_ids()[k]) and of the meshes.
   const std::vector<int>& plane_wall_ids() const { return model_.plane_wall_id; }
   const std::vector<int>& mesh_wall_ids() const { return model_.mesh_wall_id; }
@@ -299,7 +301,6 @@ class World {
   void rebuild_neighbors();
   int register_wall(bool mesh, int index);
   // Moving walls (wall_motion.cpp).
-  void check_wall(int wall) const;
   void set_motion(int wall, WallMotion motion);
   bool wall_pose_place_pending() const;
   void place_walls(double t);

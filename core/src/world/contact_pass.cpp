@@ -114,10 +114,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     using detail::scalar::vec;
     // Filled in the workspace's spare lists (their capacity kept), then swapped in.
     MeshContacts& next = work.mesh_spare;
-    for (PairList* l : {&next.list}) {
-      l->key.clear(), l->xi.clear(), l->force.clear(), l->touching.clear(), l->rolling.clear();
-      l->couple.clear(), l->twisting_couple.clear(), l->twisting.clear(), l->cohesion.clear();
-    }
+    PairList& l = next.list;
+    l.key.clear(), l.xi.clear(), l.force.clear(), l.touching.clear(), l.rolling.clear();
+    l.couple.clear(), l.twisting_couple.clear(), l.twisting.clear(), l.cohesion.clear();
     next.normal.clear(), next.point.clear(), next.overlap.clear();
     next.list.extended = model.extended;
     const MeshCandidates& cand = state.mesh_candidates;
@@ -125,6 +124,8 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     std::vector<Vec3>& normals = work.mesh_normals;
     std::vector<int> match;
     std::vector<std::uint8_t> taken;
+    std::vector<Mat3> rotations;  // per mesh, its frame to the world's
+    for (const MeshWall& m : model.meshes) rotations.push_back(quat_to_matrix(m.orientation));
     std::size_t old = 0;
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const std::uint64_t key = cand.key[k];
@@ -133,7 +134,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
       std::size_t old_end = old;
       while (old_end < mc.size() && mc.list.key[old_end] == key) ++old_end;
       const MeshWall& m = model.meshes[mi];
-      const Mat3 rot = quat_to_matrix(m.orientation);
+      const Mat3& rot = rotations[mi];
       const double rs = model.sphere_radius[s];
       mesh_hits(m, rot.transpose() * (state.sphere_position[s] - m.position), rs + (model.jkr ? model.jkr_reach : 0.0),
                 &cand.triangle[cand.first[k]], static_cast<int>(cand.first[k + 1] - cand.first[k]), hits);
@@ -167,7 +168,6 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         if (opt.filter_buried && !model.body_plain_sphere[body] &&
             buried(model, state, body, s - model.body_first_sphere[body], state.sphere_position[s] - rs * n))
           continue;
-        PairList& l = next.list;
         l.key.push_back(key);
         l.xi.push_back(j >= 0 ? mc.list.xi[j] : Vec3::Zero());
         l.force.push_back(Vec3::Zero());

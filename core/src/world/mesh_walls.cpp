@@ -31,10 +31,7 @@ MeshWall make_mesh_wall(const TriangleMesh& mesh, double scale, const Vec3& posi
                         int material, bool one_sided, std::shared_ptr<MeshMidphase> midphase) {
   if (!(std::isfinite(scale) && scale > 0.0)) fail("mesh scale must be a positive finite number (got ", scale, ")");
   if (!position.allFinite()) fail("mesh position must be finite (got ", fmt(position), ")");
-  const double q_norm = orientation.norm();
-  if (!orientation.allFinite() || !(q_norm > 1e-150 && q_norm < 1e150))
-    fail("mesh orientation must be a finite, non-zero quaternion (got (", orientation[0], ", ", orientation[1], ", ",
-         orientation[2], ", ", orientation[3], "))");
+  const Quat unit = unit_quaternion(orientation, "mesh orientation");
   if (mesh.triangles.empty()) fail("mesh has no triangles");
   const long nv = static_cast<long>(mesh.vertices.size());
   if (nv >= (1L << 30) || static_cast<long>(mesh.triangles.size()) >= (1L << 30))
@@ -100,7 +97,7 @@ MeshWall make_mesh_wall(const TriangleMesh& mesh, double scale, const Vec3& posi
       for (int k = 0; k < 3; ++k) w.vertex_tri[fill[w.triangles[t][k]]++] = t;
   }
   w.position = position;
-  w.orientation = orientation / q_norm;
+  w.orientation = unit;
   w.material = material;
   w.one_sided = one_sided;
   if (!midphase) midphase = std::make_shared<BruteForceMeshMidphase>();

@@ -134,14 +134,14 @@ void wall_loads(const WorldModel& model, const WorldState& state, std::vector<Ve
 }
 
 Vec3 World::wall_force(int wall) const {
-  if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
+  check_wall(wall);
   std::vector<Vec3> f, t;
   wall_loads(model_, state_, f, t);
   return f[wall];
 }
 
 Vec3 World::wall_torque(int wall, const Vec3& about) const {
-  if (wall < 0 || wall >= n_walls()) fail("no wall ", wall, " (the world has ", n_walls(), ")");
+  check_wall(wall);
   if (!about.allFinite()) fail("wall_torque needs a finite point (got ", fmt(about), ")");
   std::vector<Vec3> f, t;
   wall_loads(model_, state_, f, t);

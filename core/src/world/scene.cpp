@@ -13,6 +13,17 @@ namespace clumpdem {
 
 using stages::any_bits;
 
+// Normalised; where |q|^2 would overflow or underflow, after scaling by the largest component
+// first (the plain division otherwise).
+Quat stages::unit_quaternion(const Quat& q, const std::string& what) {
+  const double q_max = q.cwiseAbs().maxCoeff();
+  if (!q.allFinite() || !(q_max > 0.0))
+    fail(what, " must be a finite, non-zero quaternion (got (", q[0], ", ", q[1], ", ", q[2], ", ", q[3], "))");
+  const bool moderate = q_max > 1e-150 && q_max < 1e150;
+  const Quat scaled = moderate ? q : Quat(q / q_max);
+  return scaled / scaled.norm();
+}
+
 // What an edit of the scene makes stale, decided here only:
 //   interaction  the compiled table and its check, the neighbour lists (the kernels' blocks
 //                index the table's layout; the lists hold extended history as the table asks),
@@ -114,15 +125,7 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   if (!position.allFinite()) fail("body position must be finite (got ", fmt(position), ")");
   if (!velocity.allFinite()) fail("body velocity must be finite (got ", fmt(velocity), ")");
   if (!angular_velocity.allFinite()) fail("body angular velocity must be finite (got ", fmt(angular_velocity), ")");
-  // Normalised; where |q|^2 would overflow or underflow, after scaling by the largest
-  // component first (the plain division otherwise, as it always was).
-  const double q_max = orientation.cwiseAbs().maxCoeff();
-  if (!orientation.allFinite() || !(q_max > 0.0))
-    fail("body orientation must be a finite, non-zero quaternion (got (", orientation[0], ", ", orientation[1], ", ",
-         orientation[2], ", ", orientation[3], "))");
-  const bool moderate = q_max > 1e-150 && q_max < 1e150;
-  const Quat scaled = moderate ? orientation : Quat(orientation / q_max);
-  const Quat q = scaled / scaled.norm();
+  const Quat q = stages::unit_quaternion(orientation, "body orientation");
   const Mat3 r = quat_to_matrix(q);
   const int body = n_bodies();
 

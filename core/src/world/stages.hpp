@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -129,6 +130,11 @@ void build_contact_partition(const WorldModel& model, const WorldState& state, W
 // The contact law of every candidate pair at the current positions and contact velocities, the
 // forces and torques summed per body (from its external load).
 void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspace& work, const StepOptions& opt);
+
+// --- scene.cpp -------------------------------------------------------------------------------
+// q normalised (scaled first where |q|^2 would overflow or underflow); std::invalid_argument
+// "<what> must be a finite, non-zero quaternion (got (...))" otherwise.
+Quat unit_quaternion(const Quat& q, const std::string& what);
 
 // --- mesh_walls.cpp ----------------------------------------------------------------------------
 // A mesh wall from a mesh (vertices scaled by `scale`, in the frame posed at position and

@@ -90,6 +90,7 @@ void World::check_wall(int wall) const {
 // The motion m for `wall`, from its pose now (which becomes the base pose).
 void World::set_motion(int wall, WallMotion m) {
   check_wall(wall);
+  if (wall_pose_place_pending()) place_walls(state_.time);
   if (model_.wall_motion.empty()) {
     model_.wall_motion.resize(n_walls());
     model_.wall_kinematics.resize(n_walls());
@@ -115,8 +116,6 @@ void World::set_wall_motion(int wall, const Vec3& velocity, const Vec3& angular_
   if (!velocity.allFinite() || !angular_velocity.allFinite() || !center.allFinite())
     fail("wall motion needs finite velocity, angular velocity and centre (got ", fmt(velocity), ", ",
          fmt(angular_velocity), ", ", fmt(center), ")");
-  check_wall(wall);
-  if (wall_pose_place_pending()) place_walls(state_.time);
   WallMotion m;
   m.kind = velocity.isZero(0.0) && angular_velocity.isZero(0.0) ? WallMotion::Kind::none : WallMotion::Kind::constant;
   m.velocity = velocity;
@@ -129,8 +128,6 @@ void World::set_wall_vibration(int wall, const Vec3& amplitude, double frequency
   if (!amplitude.allFinite() || !std::isfinite(frequency) || !(frequency >= 0.0) || !std::isfinite(phase))
     fail("wall vibration needs a finite amplitude, a finite frequency >= 0 and a finite phase (got ", fmt(amplitude),
          ", ", frequency, ", ", phase, ")");
-  check_wall(wall);
-  if (wall_pose_place_pending()) place_walls(state_.time);
   WallMotion m;
   m.kind = amplitude.isZero(0.0) || frequency == 0.0 ? WallMotion::Kind::none : WallMotion::Kind::vibration;
   m.amplitude = amplitude;
@@ -153,15 +150,10 @@ void World::set_wall_path(int wall, const std::vector<double>& times, const std:
     if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1])))
       fail("wall path times must be finite and increasing (knot ", i, ": ", times[i], ")");
     if (!displacements[i].allFinite()) fail("wall path displacement ", i, " is not finite: ", fmt(displacements[i]));
-    const double n = rotations[i].norm();
-    if (!rotations[i].allFinite() || !(n > 1e-150 && n < 1e150))
-      fail("wall path rotation ", i, " must be a finite, non-zero quaternion");
-    m.rotations.push_back(rotations[i] / n);
+    m.rotations.push_back(stages::unit_quaternion(rotations[i], "wall path rotation " + std::to_string(i)));
   }
   m.times = times;
   m.displacements = displacements;
-  check_wall(wall);
-  if (wall_pose_place_pending()) place_walls(state_.time);
   set_motion(wall, std::move(m));
 }
 
