@@ -3,6 +3,7 @@
 // state and a workspace (world_data.hpp); step() runs the stages of core/src/world/ on them.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -101,6 +102,16 @@ class World {
                const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
   // A constant external force (N) and torque (N m), world frame, on one body.
   void set_external_load(int body, const Vec3& force, const Vec3& torque);
+  // Periodic boundaries (docs/method.md "Periodic boundaries") along axis 0, 1 or 2 (x, y, z):
+  // the cell lower <= x_axis < upper repeats; spheres near one face meet the images of those near
+  // the other, and bodies are wrapped into the cell (body_position(); body_image() counts the
+  // cells crossed). The cell must be more than twice as long as any body's bounding box plus the
+  // skin (checked at the next step). Planes must be parallel to the axis (their normal's
+  // component along it zero); mesh walls are not repeated: one spanning the axis must reach
+  // past the faces by the largest sphere diameter plus the skin. clear_periodic() ends it.
+  void set_periodic(int axis, double lower, double upper);
+  void clear_periodic(int axis);
+  const PeriodicCell& periodic() const { return model_.periodic; }
   // Replaces the broadphase. The default is the core's uniform grid (GridBroadPhase), the
   // fastest of the back ends measured (docs/performance.md "Broadphase back ends").
   void set_broadphase(std::unique_ptr<BroadPhase> broadphase);
@@ -209,7 +220,12 @@ class World {
   const Vec3& gravity() const { return model_.gravity; }
   int n_bodies() const { return model_.n_bodies(); }
   int n_spheres() const { return model_.n_spheres(); }
-  const std::vector<Vec3>& body_position() const { return state_.position; }        // (N x 3), m
+  // (N x 3), m; with periodic boundaries inside the cell (the reference holds until the next
+  // step() or edit).
+  const std::vector<Vec3>& body_position() const;
+  // (N x 3): the cells each body has crossed along the periodic axes, so that its unwrapped
+  // position is body_position() + image L (zero without periodic boundaries).
+  std::vector<std::array<int, 3>> body_image() const;
   const std::vector<Quat>& body_orientation() const { return state_.orientation; }  // (N x 4), (w,x,y,z)
   const std::vector<Vec3>& body_velocity() const { return state_.velocity; }        // (N x 3), m/s
   // (N x 3), rad/s, derived from L and q when asked for; the reference holds until the next
@@ -300,6 +316,7 @@ class World {
   void invalidate(Edit edit);
   void rebuild_neighbors();
   int register_wall(bool mesh, int index);
+  void check_plane_periodic(const Vec3& normal) const;
   // Moving walls (wall_motion.cpp).
   void set_motion(int wall, WallMotion motion);
   bool wall_pose_place_pending() const;
@@ -351,6 +368,7 @@ class World {
     bool begun;
   };
   std::vector<WriterEntry> writers_;
+  mutable std::vector<Vec3> cell_position_;  // body_position() with periodic boundaries
 };
 
 }  // namespace clumpdem

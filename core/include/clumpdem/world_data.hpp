@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -86,6 +87,57 @@ struct WallKinematics {
 // The kinematics of motion m at time t (core/src/world/wall_motion.cpp).
 WallKinematics wall_kinematics_at(const WallMotion& m, double t);
 
+// Periodic boundaries (World::set_periodic, docs/method.md "Periodic boundaries"): per axis
+// whether it is periodic, and the cell [lower, upper) along it. An image offset (o_x, o_y, o_z),
+// each in {-1, 0, 1}, is coded 9 (o_x + 1) + 3 (o_y + 1) + (o_z + 1); kNoImage (13) is none.
+struct PeriodicCell {
+  std::array<bool, 3> on{false, false, false};
+  Vec3 lower = Vec3::Zero(), upper = Vec3::Zero();
+  static constexpr std::uint8_t kNoImage = 13;
+  bool any() const { return on[0] || on[1] || on[2]; }
+  double length(int axis) const { return upper[axis] - lower[axis]; }
+  // The translation of image `code`: sum of o_a L_a e_a, m.
+  Vec3 shift(std::uint8_t code) const {
+    const int o[3] = {code / 9 - 1, code / 3 % 3 - 1, code % 3 - 1};
+    Vec3 s = Vec3::Zero();
+    for (int a = 0; a < 3; ++a)
+      if (on[a] && o[a] != 0) s[a] = o[a] * length(a);
+    return s;
+  }
+  // The code of the image that brings a separation d (x_j - x_i) nearest to zero: o_a =
+  // -round(d_a / L_a) on periodic axes, for |d_a| < 1.5 L_a (the caller's guarantee).
+  std::uint8_t nearest_image(const Vec3& d) const {
+    int code = 0;
+    for (int a = 0; a < 3; ++a) {
+      int o = 0;
+      if (on[a]) {
+        const double half = 0.5 * length(a);
+        o = d[a] > half ? -1 : d[a] < -half ? 1 : 0;
+      }
+      code = 3 * code + o + 1;
+    }
+    return static_cast<std::uint8_t>(code);
+  }
+  Vec3 nearest(const Vec3& d) const { return d + shift(nearest_image(d)); }
+  // x brought into the cell along the periodic axes; *cells: the cells it was moved by
+  // (x_original = x_wrapped + cells L).
+  Vec3 wrap(const Vec3& x, std::array<int, 3>* cells = nullptr) const {
+    Vec3 w = x;
+    for (int a = 0; a < 3; ++a) {
+      int n = 0;
+      if (on[a]) {
+        const double l = length(a);
+        n = static_cast<int>(std::floor((x[a] - lower[a]) / l));
+        w[a] = x[a] - n * l;
+        if (w[a] >= upper[a]) w[a] -= l, ++n;  // round-off at the faces
+        if (w[a] < lower[a]) w[a] += l, --n;
+      }
+      if (cells) (*cells)[a] = n;
+    }
+    return w;
+  }
+};
+
 // Per template: the midphase tree over its members (body frame), and for each member the
 // other members it overlaps (CSR: overlap[overlap_first[i] .. overlap_first[i+1])) for the
 // buried-contact filter (docs/method.md "Midphase and buried contacts").
@@ -114,6 +166,9 @@ struct WorldModel {
   std::vector<int> template_material;
   std::vector<TemplateMidphase> template_midphase;
   std::vector<double> template_center_radius;  // per template: largest |member centre|, m
+
+  // Periodic boundaries (none by default).
+  PeriodicCell periodic;
 
   std::vector<Wall> walls;        // the planes
   std::vector<double> wall_data;  // per plane: point, normal, 2 unused (the vector kernels' layout)
@@ -234,6 +289,18 @@ struct WorldState {
   // Velocities the contact law sees at t + h: v(t) + a(t) h and w from L(t) + T(t) h.
   std::vector<Vec3> contact_velocity, contact_angular_velocity;
   PairList sphere_pairs, wall_pairs;
+  // Periodic boundaries only (else empty): per sphere pair, the image of its sphere b that is
+  // near its sphere a (PeriodicCell codes; fixed between rebuilds); per body, the cells it was
+  // moved by when wrapped at rebuilds (its unwrapped position is x + image L).
+  std::vector<std::uint8_t> sphere_pair_image;
+  std::vector<std::array<int, 3>> image;
+  // A point x of sphere pair k's second sphere (or its body) as the pair sees it: x, or its
+  // image near the first sphere.
+  Vec3 seen(const WorldModel& model, std::size_t k, const Vec3& x) const {
+    return sphere_pair_image.empty() || sphere_pair_image[k] == PeriodicCell::kNoImage
+               ? x
+               : Vec3(x + model.periodic.shift(sphere_pair_image[k]));
+  }
   MeshCandidates mesh_candidates;
   MeshContacts mesh_contacts;
 
@@ -244,6 +311,13 @@ struct WorldState {
   mutable std::vector<Vec3> angular_velocity_cache;
   mutable bool angular_velocity_valid = true;
 };
+
+// The bodies' positions as reported (World::body_position, the writers): inside the periodic
+// cell along its axes (the state's may have left it since the last rebuild by up to half the
+// skin), and with `image` (if not null) each body's cells from its unwrapped position: x_unwrapped
+// = x + image L. Without periodic boundaries the state's positions and zero images.
+void cell_positions(const WorldModel& model, const WorldState& state, std::vector<Vec3>& position,
+                    std::vector<std::array<int, 3>>* image = nullptr);
 
 // The contact loads on every wall (by wall id) at the last evaluation: the total force (minus the
 // forces its contacts put on the spheres), N, and its torque about the world origin, N m (the

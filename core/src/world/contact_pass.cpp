@@ -49,15 +49,19 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   const int threads = opt.threads;
 
   // Whether a JKR contact in tension (overlap <= 0) that touched at the last evaluation holds.
+  // A point x of sphere pair k's second body as the pair sees it: x itself, or with periodic
+  // boundaries its image near the first body (docs/method.md "Periodic boundaries").
+  auto seen = [&](long k, const Vec3& x) { return state.seen(model, static_cast<std::size_t>(k), x); };
   auto held_in_tension = [&](int mat_i, int mat_j, double overlap, double r_star) {
     return law_touches(model.pair_law(mat_i, mat_j), overlap, r_star, true);
   };
   // Geometry of a sphere-sphere slot: overlap and unit normal from i to j; false when not
   // touching or buried (the surface of i or of j there is inside its own clump). `before`:
   // whether it touched at the last evaluation (a JKR contact is then held in tension).
-  auto sphere_contact = [&](std::uint64_t key, Vec3& n, double& overlap, bool before) {
+  // `k`: the slot (for its periodic image).
+  auto sphere_contact = [&](long k, std::uint64_t key, Vec3& n, double& overlap, bool before) {
     const int i = key_first(key), j = key_second(key);
-    const Vec3 d = state.sphere_position[j] - state.sphere_position[i];
+    const Vec3 d = seen(k, state.sphere_position[j]) - state.sphere_position[i];
     const double reach = model.sphere_radius[i] + model.sphere_radius[j];
     const double dist_sq = d.squaredNorm();
     const bool tension = model.jkr && before;
@@ -196,9 +200,11 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   if (opt.body_pair_damping) {
     Vec3 n;
     double overlap;
-    for (std::uint64_t key : state.sphere_pairs.key)
-      if (sphere_contact(key, n, overlap, false))
+    for (std::size_t k = 0; k < state.sphere_pairs.size(); ++k) {
+      const std::uint64_t key = state.sphere_pairs.key[k];
+      if (sphere_contact(static_cast<long>(k), key, n, overlap, false))
         work.group_stiffness[group_of_pair(key)] += std::sqrt(sphere_r_star(key) * overlap);
+    }
     for (std::uint64_t key : state.wall_pairs.key)
       if (wall_contact(key, overlap, false))
         work.group_stiffness[group_of_wall(key)] += std::sqrt(model.sphere_radius[key_first(key)] * overlap);
@@ -236,8 +242,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
   using detail::scalar::Body;
   using detail::scalar::lanes;
   using detail::scalar::vec;
-  auto side = [&](int b, double r, bool extended) {
-    Body s{lanes(state.position[b]),
+  // `at`: its centre of mass as the contact sees it (seen()).
+  auto side = [&](int b, double r, bool extended, const Vec3& at) {
+    Body s{lanes(at),
            lanes(state.contact_velocity[b]),
            lanes(state.contact_angular_velocity[b]),
            {},
@@ -306,7 +313,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     Vec3 n;
     double overlap;
     const std::uint64_t key = sp.key[k];
-    if (!sphere_contact(key, n, overlap, sp.touching[k] != 0)) {
+    if (!sphere_contact(k, key, n, overlap, sp.touching[k] != 0)) {
       apart(sp, k);
       return false;
     }
@@ -316,8 +323,9 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     const double r_star = Asm::pair_r_star(ri, rj);
     const double share = damping_share(group_of_pair(key), r_star, overlap);
     const PairLaw& law = model.pair_law(model.sphere_material[i], model.sphere_material[j]);
-    scalar_law(sp, k, law, false, side(model.sphere_body[i], ri, law.extended),
-               side(model.sphere_body[j], rj, law.extended), overlap, n, p, r_star, share);
+    const int bi = model.sphere_body[i], bj = model.sphere_body[j];
+    scalar_law(sp, k, law, false, side(bi, ri, law.extended, state.position[bi]),
+               side(bj, rj, law.extended, seen(k, state.position[bj])), overlap, n, p, r_star, share);
     return true;
   };
   // Blocks of pairs between plain spheres of one material pair go through the vector kernel
@@ -378,7 +386,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const long k = work.cross_pair[e];
         const int b = model.sphere_body[key_second(sp.key[k])];
         state.force[b] += sp.force[k];
-        state.torque[b] += (work.cross_point[e] - state.position[b]).cross(sp.force[k]);
+        state.torque[b] += (work.cross_point[e] - seen(k, state.position[b])).cross(sp.force[k]);
         if (has_couple(sp, k, false)) state.torque[b] += sp.couple[k];
       }
       // The first body's terms of pair k (contact point p); the second's too unless it is a
@@ -391,7 +399,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         if (couple) state.torque[a] -= sp.couple[k];
         if (b < b_end) {
           state.force[b] += f;
-          state.torque[b] += (p - state.position[b]).cross(f);
+          state.torque[b] += (p - seen(k, state.position[b])).cross(f);
           if (couple) state.torque[b] += sp.couple[k];
         }
       };
@@ -498,7 +506,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
         const Vec3 p = vec(Asm::wall_point(lanes(state.sphere_position[s]), rs, overlap, lanes(wall.normal)));
         const double share = damping_share(group_of_wall(key), rs, overlap);
         const PairLaw& law = model.pair_law(model.sphere_material[s], wall.material);
-        const Body sphere = side(body, rs, law.extended);
+        const Body sphere = side(body, rs, law.extended, state.position[body]);
         const int id = model.plane_wall_id[key_second(key)];
         scalar_law(wp, q, law, true, sphere, sphere, overlap, wall.normal, p, rs, share,
                    model.wall_moving(id) ? &model.wall_kinematics[id] : nullptr);
@@ -561,7 +569,7 @@ void evaluate_contacts(const WorldModel& model, WorldState& state, WorldWorkspac
     const double rs = model.sphere_radius[s];
     const PairLaw& law = model.pair_law(model.sphere_material[s], model.meshes[key_second(key)].material);
     const double share = mc.overlap[k] > 0.0 ? damping_share(group_of_mesh(key), rs, mc.overlap[k]) : 1.0;
-    const Body sphere = side(body, rs, law.extended);
+    const Body sphere = side(body, rs, law.extended, state.position[body]);
     const int id = model.mesh_wall_id[key_second(key)];
     scalar_law(mc.list, static_cast<long>(k), law, true, sphere, sphere, mc.overlap[k], mc.normal[k], mc.point[k], rs,
                share, model.wall_moving(id) ? &model.wall_kinematics[id] : nullptr);

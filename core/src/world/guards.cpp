@@ -163,7 +163,7 @@ void World::fail_non_finite(int body, const char* what, bool ahead) const {
   for (std::size_t k = 0; k < state_.sphere_pairs.size(); ++k) {
     const int i = key_first(state_.sphere_pairs.key[k]), j = key_second(state_.sphere_pairs.key[k]);
     if (!mine(i) && !mine(j)) continue;
-    const double dist = (state_.sphere_position[j] - state_.sphere_position[i]).norm();
+    const double dist = (state_.seen(model_, k, state_.sphere_position[j]) - state_.sphere_position[i]).norm();
     const double ri = model_.sphere_radius[i], rj = model_.sphere_radius[j];
     const double rel = (ri + rj - dist) / std::min(ri, rj);
     if (dist == 0.0) coincident = true;
@@ -217,7 +217,7 @@ void World::check_initial_overlaps() {
     const int i = key_first(state_.sphere_pairs.key[k]), j = key_second(state_.sphere_pairs.key[k]);
     const int a = model_.sphere_body[i], b = model_.sphere_body[j];
     if (a == b) continue;
-    const double dist = (state_.sphere_position[j] - state_.sphere_position[i]).norm();
+    const double dist = (state_.seen(model_, k, state_.sphere_position[j]) - state_.sphere_position[i]).norm();
     const double ri = model_.sphere_radius[i], rj = model_.sphere_radius[j];
     consider(ri + rj - dist, std::min(ri, rj), [&] {
       return "bodies " + std::to_string(a) + " and " + std::to_string(b) +
@@ -321,7 +321,7 @@ std::string World::periodic_checks() {
       const int i = key_first(key), j = key_second(key);
       const int a = model_.sphere_body[i], b = model_.sphere_body[j];
       if (a == b) continue;
-      const Vec3 d = state_.sphere_position[j] - state_.sphere_position[i];
+      const Vec3 d = state_.seen(model_, k, state_.sphere_position[j]) - state_.sphere_position[i];
       const double dist = d.norm();
       const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
       report(key, model_.sphere_radius[i] + model_.sphere_radius[j] - dist,

@@ -10,6 +10,8 @@
 #include <omp.h>
 #endif
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "../sphere_kernels.hpp"
 
@@ -135,11 +137,15 @@ void build_pair_blocks(const WorldModel& model, const WorldState& state, WorldWo
       if (ok) out[blk] = law;
     }
   };
+  // A pair through a periodic image takes the scalar path (the kernels take the spheres where
+  // they are).
+  const bool images = !state.sphere_pair_image.empty();
   block_laws(state.sphere_pairs, work.pair_block_law, [&](long q) {
     const int i = key_first(state.sphere_pairs.key[q]), j = key_second(state.sphere_pairs.key[q]);
     const int law = model.sphere_material[i] * nm + model.sphere_material[j];
     return model.body_plain_sphere[model.sphere_body[i]] && model.body_plain_sphere[model.sphere_body[j]] &&
-                   model.pair_table[law].kernel
+                   model.pair_table[law].kernel &&
+                   !(images && state.sphere_pair_image[q] != PeriodicCell::kNoImage)
                ? law
                : -1;
   });
@@ -171,7 +177,76 @@ int rebuild_pieces(const WorldModel& model, const StepOptions& opt) {
 }
 }  // namespace
 
+namespace {
+
+// Periodic boundaries: every body's centre of mass brought into the cell (its member spheres
+// placed again from it), the cells it moved by added to its image count.
+void wrap_bodies(const WorldModel& model, WorldState& state) {
+  const int n = model.n_bodies();
+  state.image.resize(n, {0, 0, 0});
+  bool moved = false;
+  for (int b = 0; b < n; ++b) {
+    std::array<int, 3> cells;
+    const Vec3 x = model.periodic.wrap(state.position[b], &cells);
+    if (cells[0] == 0 && cells[1] == 0 && cells[2] == 0) continue;
+    state.position[b] = x;
+    for (int a = 0; a < 3; ++a) state.image[b][a] += cells[a];
+    moved = true;
+  }
+  if (moved) place_spheres(model, state);
+}
+
+// The body pairs with periodic images (docs/method.md "Periodic boundaries"): the broadphase
+// also sees a ghost of each body's box shifted by each image that brings it within reach of
+// the cell, and a pair with a ghost is a pair with its body. Refused unless every box is
+// narrower than half the cell along each periodic axis: then two bodies meet through one image
+// at most, and a body never meets its own.
+void periodic_body_pairs(const WorldModel& model, const std::vector<Aabb>& boxes, BroadPhase& broadphase,
+                         std::vector<std::pair<int, int>>& pairs) {
+  const PeriodicCell& cell = model.periodic;
+  Vec3 widest = Vec3::Zero();
+  for (const Aabb& box : boxes) widest = widest.cwiseMax(box.upper - box.lower);
+  static const char* const names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a)
+    if (cell.on[a] && !(2.0 * widest[a] < cell.length(a)))
+      throw std::invalid_argument(
+          std::string("periodic cell along ") + names[a] + " is " + std::to_string(cell.length(a)) +
+          " m long, but a body's reach (its bounding box plus the skin) spans " + std::to_string(widest[a]) +
+          " m: the cell must be more than twice as long (enlarge the cell, or use smaller bodies or skin)");
+  const Vec3 window_lower = cell.lower - widest, window_upper = cell.upper + widest;
+  std::vector<Aabb> all(boxes);
+  std::vector<int> owner;
+  for (int b = 0; b < static_cast<int>(boxes.size()); ++b)
+    for (std::uint8_t code = 0; code < 27; ++code) {
+      const int o[3] = {code / 9 - 1, code / 3 % 3 - 1, code % 3 - 1};
+      if (code == PeriodicCell::kNoImage || (o[0] && !cell.on[0]) || (o[1] && !cell.on[1]) || (o[2] && !cell.on[2]))
+        continue;
+      const Vec3 s = cell.shift(code);
+      const Aabb ghost{boxes[b].lower + s, boxes[b].upper + s};
+      bool near = true;  // within reach of the cell along every periodic axis
+      for (int a = 0; a < 3; ++a)
+        near = near && (!cell.on[a] || (ghost.upper[a] >= window_lower[a] && ghost.lower[a] <= window_upper[a]));
+      if (near) {
+        all.push_back(ghost);
+        owner.push_back(b);
+      }
+    }
+  std::vector<std::pair<int, int>> raw;
+  broadphase.find_pairs(all, raw);
+  const int n = static_cast<int>(boxes.size());
+  pairs.clear();
+  for (auto [u, v] : raw) {
+    const int a = u < n ? u : owner[u - n], b = v < n ? v : owner[v - n];
+    if (a != b) pairs.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+}
+
+}  // namespace
+
 BodyPairs find_body_pairs(const WorldModel& model, WorldState& state, BroadPhase& broadphase, const StepOptions& opt) {
+  if (model.periodic.any()) wrap_bodies(model, state);
   const double sk = opt.skin;
   const int threads = opt.threads;
   const int pieces = rebuild_pieces(model, opt);
@@ -201,7 +276,11 @@ BodyPairs find_body_pairs(const WorldModel& model, WorldState& state, BroadPhase
     boxes[b] = box;
   }
   broadphase.set_threads(pieces);
-  broadphase.find_pairs(boxes, out.pairs);
+  if (!model.periodic.any()) {
+    broadphase.find_pairs(boxes, out.pairs);
+    return out;
+  }
+  periodic_body_pairs(model, boxes, broadphase, out.pairs);
   return out;
 }
 
@@ -229,6 +308,8 @@ void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace
   // members is queried with the other's tree posed in its frame, with the skin enlarged by a
   // relative 1e-9 (round-off of the frame change), and every candidate is then decided by the
   // same world-frame test as a double loop would use, so the lists are exactly the brute force's.
+  const PeriodicCell& cell = model.periodic;
+  const bool periodic = cell.any();
   std::vector<std::vector<std::uint64_t>> piece_keys(pieces);
   const long n_body_pairs = static_cast<long>(body_pairs.size());
 #ifdef CLUMPDEM_OPENMP
@@ -239,8 +320,8 @@ void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace
     keys.reserve((n_sphere_pairs + n_sphere_pairs / 8) / pieces + 1024);
     std::vector<std::pair<int, int>> candidates;
     auto test = [&](int i, int j) {
-      if ((state.sphere_position[i] - state.sphere_position[j]).norm() <
-          model.sphere_radius[i] + model.sphere_radius[j] + sk)
+      const Vec3 d = state.sphere_position[i] - state.sphere_position[j];
+      if ((periodic ? cell.nearest(d) : d).norm() < model.sphere_radius[i] + model.sphere_radius[j] + sk)
         push_key(keys, pair_key(i, j));
     };
     for (long e = n_body_pairs * piece / pieces; e < n_body_pairs * (piece + 1) / pieces; ++e) {
@@ -258,7 +339,8 @@ void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace
       const int p = a_is_p ? a : b, q = a_is_p ? b : a;
       const Mat3 rp_t = quat_to_matrix(state.orientation[p]).transpose();
       const Mat3 rotation = rp_t * quat_to_matrix(state.orientation[q]);
-      const Vec3 translation = rp_t * (state.position[q] - state.position[p]);
+      const Vec3 separation = state.position[q] - state.position[p];
+      const Vec3 translation = rp_t * (periodic ? cell.nearest(separation) : separation);
       const double slack = 1e-9 * (sk + state.position[p].norm() + state.position[q].norm() +
                                    model.templates[model.body_template[p]]->bounding_radius() +
                                    model.templates[model.body_template[q]]->bounding_radius());
@@ -278,6 +360,16 @@ void build_pair_lists(const WorldModel& model, WorldState& state, WorldWorkspace
   std::vector<int> bucket;
   sort_keys(keys, model.n_spheres(), bucket);
   state.sphere_pairs.replace_keys(keys);
+  // Periodic boundaries: each pair's image, fixed until the next rebuild.
+  state.sphere_pair_image.clear();
+  if (periodic) {
+    state.sphere_pair_image.resize(state.sphere_pairs.size());
+    for (std::size_t k = 0; k < state.sphere_pairs.size(); ++k) {
+      const std::uint64_t key = state.sphere_pairs.key[k];
+      state.sphere_pair_image[k] =
+          cell.nearest_image(state.sphere_position[key_second(key)] - state.sphere_position[key_first(key)]);
+    }
+  }
 
   // Sphere-wall pairs within the skin: a plain sphere is tested directly against every wall;
   // a clump queries its tree with each wall's plane in its frame (skin enlarged as above), and

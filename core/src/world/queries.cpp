@@ -23,6 +23,7 @@ std::uint64_t World::state_hash() const {
   add_all(state_.orientation);
   add_all(state_.velocity);
   add_all(state_.angular_momentum);
+  add_all(state_.image);
   for (const PairList* l : {&state_.sphere_pairs, &state_.wall_pairs, &state_.mesh_contacts.list}) {
     add_all(l->key);
     add_all(l->touching);
@@ -31,6 +32,33 @@ std::uint64_t World::state_hash() const {
     add_all(l->twisting);
   }
   return h;
+}
+
+void cell_positions(const WorldModel& model, const WorldState& state, std::vector<Vec3>& position,
+                    std::vector<std::array<int, 3>>* image) {
+  const std::size_t n = state.position.size();
+  position = state.position;
+  if (image) image->assign(n, {0, 0, 0});
+  if (!model.periodic.any()) return;
+  for (std::size_t b = 0; b < n; ++b) {
+    std::array<int, 3> cells;
+    position[b] = model.periodic.wrap(state.position[b], &cells);
+    if (image)
+      for (int a = 0; a < 3; ++a) (*image)[b][a] = (b < state.image.size() ? state.image[b][a] : 0) + cells[a];
+  }
+}
+
+const std::vector<Vec3>& World::body_position() const {
+  if (!model_.periodic.any()) return state_.position;
+  cell_positions(model_, state_, cell_position_);
+  return cell_position_;
+}
+
+std::vector<std::array<int, 3>> World::body_image() const {
+  std::vector<Vec3> position;
+  std::vector<std::array<int, 3>> image;
+  cell_positions(model_, state_, position, &image);
+  return image;
 }
 
 double World::kinetic_energy() const {
@@ -63,7 +91,7 @@ std::vector<ContactRecord> World::contacts() const {
     if (!state_.sphere_pairs.touching[k]) continue;
     const int i = key_first(state_.sphere_pairs.key[k]), j = key_second(state_.sphere_pairs.key[k]);
     const int a = model_.sphere_body[i], b = model_.sphere_body[j];
-    const Vec3 d = state_.sphere_position[j] - state_.sphere_position[i];
+    const Vec3 d = state_.seen(model_, k, state_.sphere_position[j]) - state_.sphere_position[i];
     const double dist = d.norm();
     const Vec3 n = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
     const double overlap = model_.sphere_radius[i] + model_.sphere_radius[j] - dist;

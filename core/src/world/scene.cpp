@@ -59,12 +59,46 @@ void World::set_interaction(const Material& a, const Material& b, const Interact
   invalidate(Edit::interaction);
 }
 
+// A plane must be parallel to every periodic axis (it is not repeated with the cell).
+void World::check_plane_periodic(const Vec3& normal) const {
+  static const char* const names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a)
+    if (model_.periodic.on[a] && std::abs(normal[a]) > 1e-12)
+      fail("a plane with normal ", fmt(normal), " is not parallel to the periodic axis ", names[a],
+           ": planes are not repeated with the cell (use a normal with zero ", names[a], " component)");
+}
+
+void World::set_periodic(int axis, double lower, double upper) {
+  if (axis < 0 || axis > 2) fail("periodic axis must be 0, 1 or 2 (x, y, z) (got ", axis, ")");
+  if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper))
+    fail("periodic cell needs finite lower < upper (got ", lower, ", ", upper, ")");
+  PeriodicCell cell = model_.periodic;
+  cell.on[axis] = true;
+  cell.lower[axis] = lower;
+  cell.upper[axis] = upper;
+  std::swap(cell, model_.periodic);
+  try {
+    for (const Wall& w : model_.walls) check_plane_periodic(w.normal);
+  } catch (...) {
+    std::swap(cell, model_.periodic);
+    throw;
+  }
+  invalidate(Edit::wall);
+}
+
+void World::clear_periodic(int axis) {
+  if (axis < 0 || axis > 2) fail("periodic axis must be 0, 1 or 2 (x, y, z) (got ", axis, ")");
+  model_.periodic.on[axis] = false;
+  invalidate(Edit::wall);
+}
+
 int World::add_plane(const Vec3& point, const Vec3& normal, const Material& material) {
   // A finite point and a non-zero finite normal.
   if (!point.allFinite()) fail("plane point must be finite (got ", fmt(point), ")");
   if (!normal.allFinite() || !(normal.norm() > 0.0))
     fail("plane normal must be finite and non-zero (got ", fmt(normal), ")");
   Wall w{point, normal / normal.norm(), 0};
+  check_plane_periodic(w.normal);
   // Every existing body must be on the inner side.
   for (int s = 0; s < n_spheres(); ++s)
     if ((state_.sphere_position[s] - w.point).dot(w.normal) <= 0.0)

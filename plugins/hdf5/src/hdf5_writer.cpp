@@ -360,7 +360,10 @@ void Hdf5Writer::write_frame(const WorldModel& model, const WorldState& state) {
   // file before the frame's data. A reader that takes T from /time sees only complete frames.
   const double* none = nullptr;
   auto packed = [&](const auto& v) { return v.empty() ? none : v.front().data(); };
-  im.append_series(im.position, packed(state.position), "/body/position");
+  // With periodic boundaries, the positions in the cell (as World::body_position reports them).
+  std::vector<Vec3> cell;
+  if (model.periodic.any()) cell_positions(model, state, cell);
+  im.append_series(im.position, packed(model.periodic.any() ? cell : state.position), "/body/position");
   im.append_series(im.orientation, packed(state.orientation), "/body/orientation");
   im.append_series(im.velocity, packed(state.velocity), "/body/velocity");
   im.append_series(im.angular_velocity, packed(state.angular_velocity(model)), "/body/angular_velocity");
