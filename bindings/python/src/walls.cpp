@@ -35,6 +35,17 @@ std::vector<int> wall_ids(const py::object& wall) {
   return out;
 }
 
+// A periodic axis: 'x', 'y', 'z' or 0, 1, 2.
+int periodic_axis(const py::object& axis) {
+  if (py::isinstance<py::str>(axis)) {
+    const std::string a = axis.cast<std::string>();
+    if (a == "x" || a == "y" || a == "z") return a[0] - 'x';
+    fail("periodic axis must be 'x', 'y' or 'z' (or 0, 1, 2) (got '", a, "')");
+  }
+  if (py::isinstance<py::int_>(axis)) return axis.cast<int>();
+  fail("periodic axis must be 'x', 'y' or 'z' (or 0, 1, 2)");
+}
+
 }  // namespace
 
 void bind_walls(py::class_<World>& world) {
@@ -156,4 +167,39 @@ void bind_walls(py::class_<World>& world) {
             return d;
           },
           py::arg("wall"), "a plane's point and normal, or a mesh's frame (position, orientation), now");
+
+  // Periodic boundaries (docs/python-api.md "Periodic boundaries").
+  world
+      .def(
+          "set_periodic",
+          [](World& w, const py::object& axis, double lower, double upper) {
+            w.set_periodic(periodic_axis(axis), lower, upper);
+          },
+          py::kw_only(), py::arg("axis"), py::arg("lower"), py::arg("upper"),
+          "the cell lower <= x_axis < upper repeats along axis 'x', 'y' or 'z' (or 0, 1, 2), m")
+      .def(
+          "clear_periodic", [](World& w, const py::object& axis) { w.clear_periodic(periodic_axis(axis)); },
+          py::arg("axis"), "ends the periodic boundaries along the axis")
+      .def_property_readonly(
+          "periodic",
+          [](const World& w) {
+            py::dict d;
+            const PeriodicCell& c = w.periodic();
+            for (int a = 0; a < 3; ++a)
+              if (c.on[a]) d[py::str(std::string(1, static_cast<char>('x' + a)))] = py::make_tuple(c.lower[a], c.upper[a]);
+            return d;
+          },
+          "{axis: (lower, upper)} of the periodic axes, m")
+      .def_property_readonly(
+          "body_image",
+          [](const World& w) {
+            const auto image = w.body_image();
+            py::array_t<std::int64_t> out({static_cast<py::ssize_t>(image.size()), py::ssize_t{3}});
+            auto o = out.mutable_unchecked<2>();
+            for (std::size_t b = 0; b < image.size(); ++b)
+              for (int a = 0; a < 3; ++a) o(b, a) = image[b][a];
+            return out;
+          },
+          "(N, 3) int: the periodic cells each body has crossed; unwrapped position = body_position + "
+          "body_image * cell lengths (copy)");
 }
