@@ -1,6 +1,9 @@
 # Bullet plugin: the static library clumpdem::bullet (BulletBroadPhase, BulletMeshMidphase).
 # Bullet is a private dependency: the public header names no Bullet type (pimpl), so users
 # need neither Bullet's headers nor BT_USE_DOUBLE_PRECISION, only its libraries at link time.
+# And clumpdem::bullet_coupling (BulletCoupling, two-way coupling with Bullet rigid bodies):
+# its header names btDiscreteDynamicsWorld and btRigidBody, so Bullet is a public dependency
+# there (BT_USE_DOUBLE_PRECISION, Bullet's include directories, BulletDynamics and the rest).
 
 # Double-precision Bullet only: mixing it with the single-precision build breaks the ABI.
 find_package(Bullet CONFIG REQUIRED CONFIGS BulletConfig-float64.cmake)
@@ -33,6 +36,8 @@ endforeach()
 # to recreate: the installed clumpdemTargets.cmake names these same files.
 find_library(CLUMPDEM_BULLET_COLLISION_LIBRARY NAMES BulletCollision-float64
   HINTS ${CLUMPDEM_BULLET_LIBRARY_DIRS} REQUIRED)
+find_library(CLUMPDEM_BULLET_DYNAMICS_LIBRARY NAMES BulletDynamics-float64
+  HINTS ${CLUMPDEM_BULLET_LIBRARY_DIRS} REQUIRED)
 find_library(CLUMPDEM_BULLET_LINEARMATH_LIBRARY NAMES LinearMath-float64
   HINTS ${CLUMPDEM_BULLET_LIBRARY_DIRS} REQUIRED)
 
@@ -51,6 +56,22 @@ target_link_libraries(clumpdem_bullet
   PUBLIC clumpdem::core
   PRIVATE ${CLUMPDEM_BULLET_COLLISION_LIBRARY} ${CLUMPDEM_BULLET_LINEARMATH_LIBRARY})
 
-install(TARGETS clumpdem_bullet EXPORT clumpdemTargets
+# The coupling: Bullet public (its users create Bullet's bodies and world themselves).
+add_library(clumpdem_bullet_coupling STATIC src/bullet_coupling.cpp)
+add_library(clumpdem::bullet_coupling ALIAS clumpdem_bullet_coupling)
+set_target_properties(clumpdem_bullet_coupling PROPERTIES EXPORT_NAME bullet_coupling
+  OUTPUT_NAME clumpdem_bullet_coupling)
+target_include_directories(clumpdem_bullet_coupling PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(clumpdem_bullet_coupling SYSTEM PUBLIC ${CLUMPDEM_BULLET_INCLUDE_DIRS})
+target_compile_definitions(clumpdem_bullet_coupling PUBLIC ${CLUMPDEM_BULLET_DEFINITIONS})
+target_compile_options(clumpdem_bullet_coupling PRIVATE -Wall -Wextra)
+# BulletDynamics before BulletCollision before LinearMath.
+target_link_libraries(clumpdem_bullet_coupling
+  PUBLIC clumpdem::bullet clumpdem::core ${CLUMPDEM_BULLET_DYNAMICS_LIBRARY} ${CLUMPDEM_BULLET_COLLISION_LIBRARY}
+         ${CLUMPDEM_BULLET_LINEARMATH_LIBRARY})
+
+install(TARGETS clumpdem_bullet clumpdem_bullet_coupling EXPORT clumpdemTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

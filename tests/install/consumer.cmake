@@ -1,5 +1,5 @@
 # Installs the build tree into a scratch prefix and builds examples/cpp against it as an
-# outside project (find_package(clumpdem)), then runs it. Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR;
+# outside project (find_package(clumpdem)), then runs its two examples. Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR;
 # CXX_COMPILER and SANITIZER_FLAGS (space-separated, may be empty): the consumer is built as the tree was,
 # so that an instrumented (make sanitize) installation links.
 file(REMOVE_RECURSE "${WORK_DIR}")
@@ -18,4 +18,15 @@ run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/bounce" "${WORK_DIR}/bounce.h5")
 if(NOT EXISTS "${WORK_DIR}/bounce.h5")
   message(FATAL_ERROR "the example wrote no HDF5 file")
+endif()
+# The Bullet coupling example (clumpdem::bullet_coupling), its short run: the wheel must have
+# rolled forward.
+execute_process(COMMAND "${WORK_DIR}/build/bullet_coupling" --short RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+message("${out}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "bullet_coupling --short failed (${rc}):\n${err}")
+endif()
+if(NOT out MATCHES "t = 0\\.200 s  x = \\+0\\.0(0[1-9]|[1-9][0-9])[0-9]* m")
+  message(FATAL_ERROR "bullet_coupling --short: the wheel did not roll forward")
 endif()
