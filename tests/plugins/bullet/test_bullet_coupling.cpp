@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -409,4 +410,79 @@ TEST(BulletCoupling, BulletStepStabilityBound) {
       EXPECT_GT(worst, 10.0 * scale);  // unstable: the box is thrown off the layer
     }
   }
+}
+
+// The wall follows the predicted pose: in free fall (no contact yet) Bullet's step carries the
+// box H^2 g below where its velocity alone would, so the wall trails by that (docs/method.md
+// "Ordering and lag"), re-targeted every step (it does not accumulate); at rest it is at
+// Bullet's pose. Two runs are the same bit for bit (the World's state hash, Bullet's pose).
+TEST(BulletCoupling, WallFollowsThePredictedPoseDeterministically) {
+  const double H = 1e-3, g = LayerScene::g;
+  std::vector<std::uint64_t> hashes;
+  std::vector<double> heights;
+  for (int run = 0; run < 2; ++run) {
+    LayerScene s(0.002, H, 2e-5);
+    const int mesh = 0;
+    for (int k = 1; k <= 10; ++k) {  // 10 ms of free fall: 0.49 mm < 2 mm
+      s.coupling->step();
+      const double trail = s.w.meshes()[mesh].position.z() - s.z();
+      EXPECT_NEAR(trail, H * H * g, 1e-12) << "step " << k;
+    }
+    EXPECT_EQ(s.w.count_contacts().sphere_wall, 9);  // the grains on the floor only
+    s.coupling->step(590);
+    const Vec3 offset = s.w.meshes()[mesh].position - to_vec3(s.box->getCenterOfMassPosition());
+    note("rest_wall_offset_m", offset.norm());
+    EXPECT_LT(offset.norm(), 1e-12);
+    hashes.push_back(s.w.state_hash());
+    heights.push_back(s.z());
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_EQ(heights[0], heights[1]);
+}
+
+// A Bullet box moving at constant speed (mass 1e12 kg, no gravity in Bullet) drags a sphere
+// resting on it as a mesh floor given the same motion once by set_wall_motion does
+// (WallMotion.ConveyorDragsASphereToTheRollingSpeed): both reach the rolling speed
+// V / (1 + m a^2 / I). The coupling sets the motion anew every Bullet step, which re-evaluates
+// the forces at each interval's start (docs/method.md "Details"); the trajectories differ by that.
+TEST(BulletCoupling, MovingBodyDragsASphereAsAPrescribedWall) {
+  const double r = 0.01, speed = 1.0, H = 1e-3, dt = 1e-5;
+  std::vector<Vec3> finals;
+  for (const bool coupled : {false, true}) {
+    World w;
+    w.set_interaction(kGrain, kBody, Interaction::from_restitution(0.5, 0.3));
+    w.set_dt(dt);
+    const TemplatePtr t = Template::sphere(r, kGrain);
+    Dynamics d(btVector3(0, 0, 0));
+    btRigidBody* box = d.add(std::make_unique<btBoxShape>(btVector3(10, 10, 0.05)), 1e12, btVector3(0, 0, -0.05));
+    std::unique_ptr<BulletCoupling> c;
+    int wall = -1;
+    if (coupled) {
+      c = std::make_unique<BulletCoupling>(w, d.world, H);
+      wall = c->wall(c->couple(box, kBody));
+    } else {
+      wall = w.add_mesh(triangulate_bullet_shape(*box->getCollisionShape()), kBody, 1.0, Vec3(0, 0, -0.05));
+    }
+    w.add_body(t, Vec3(0, 0, r - 1.7e-5));
+    if (coupled) {
+      c->step(50);
+      box->setLinearVelocity(btVector3(speed, 0, 0));
+      c->step(400);
+    } else {
+      w.run(0.05);
+      w.set_wall_motion(wall, Vec3(speed, 0, 0), Vec3::Zero(), Vec3(0, 0, -0.05));
+      w.run(0.4);
+    }
+    const auto cs = w.contacts();
+    ASSERT_EQ(cs.size(), 1u);
+    const double a = r - 0.5 * cs[0].overlap;
+    const double expected = speed / (1.0 + t->mass() * a * a / t->principal_inertia()[0]);
+    note(std::string("rolling_speed_relative_error_") + (coupled ? "coupled" : "prescribed"),
+         (w.body_velocity()[0].x() - expected) / expected);
+    EXPECT_NEAR(w.body_velocity()[0].x(), expected, 1e-9 * expected);
+    finals.push_back(w.body_position()[0]);
+  }
+  note("coupled_minus_prescribed_position_m", (finals[1] - finals[0]).norm());
+  EXPECT_LT((finals[1] - finals[0]).norm(), 1e-7);
+  EXPECT_GT(finals[0].x(), 0.1);
 }
