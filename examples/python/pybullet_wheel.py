@@ -15,6 +15,7 @@ Each coupled step, as BulletCoupling::step does in C++:
 Usage: python pybullet_wheel.py [--short]   (--short: 0.2 s of rolling instead of 1 s)
 """
 import sys
+import warnings
 
 import numpy as np
 import pybullet as pb
@@ -133,6 +134,8 @@ def wheel_state():
 vertices, triangles = cylinder_mesh(WHEEL_R, WHEEL_HALF_W)
 x0, q0, _, _ = wheel_state()
 wall = world.add_mesh(vertices=vertices, triangles=triangles, material=steel, position=x0, orientation=q0)
+# Adding the wall re-runs the first-step guards, which report the settled bed's own small overlaps.
+warnings.filterwarnings("ignore", message="initial overlaps")
 substeps = round(H / world.dt)
 assert abs(substeps * world.dt - H) <= 1e-9 * H
 print(f"coupled: wheel as wall {wall} ({len(triangles)} triangles), {substeps} clumpdem steps per pybullet step")

@@ -286,6 +286,8 @@ int BulletCoupling::couple(btRigidBody* rb, const Material& material, int resolu
   c.mesh = static_cast<int>(world_.meshes().size());
   c.wall = world_.add_mesh(mesh, material, 1.0, to_vec(pose.getOrigin()), to_quat(pose.getRotation()), false,
                            std::make_shared<BulletMeshMidphase>());
+  if (world_.mesh_wall_ids().at(static_cast<std::size_t>(c.mesh)) != c.wall)
+    throw std::logic_error("BulletCoupling::couple: the new mesh wall is not the World's last mesh");
   // Bullet does not see the grains, so nothing would wake a sleeping body they push.
   rb->setActivationState(DISABLE_DEACTIVATION);
   bodies_.push_back(c);
@@ -300,12 +302,14 @@ void BulletCoupling::step() {
   // velocity and angular velocity about the wall's centre of mass.
   for (Coupled& c : bodies_) {
     const MeshWall& m = world_.meshes()[static_cast<std::size_t>(c.mesh)];
+    const Vec3 position = m.position;  // copies: set_wall_motion may place the walls
+    const Quat orientation = m.orientation;
     const btTransform& pose = c.body->getCenterOfMassTransform();
     const Vec3 target = to_vec(pose.getOrigin()) + H * to_vec(c.body->getLinearVelocity());
     const Vec3 spin = H * to_vec(c.body->getAngularVelocity());
     const Quat turned = quat_mul(rotation_quat(spin), to_quat(pose.getRotation()));
-    const Vec3 phi = rotation_between(m.orientation, turned);
-    world_.set_wall_motion(c.wall, (target - m.position) / H, phi / H, m.position);
+    const Vec3 phi = rotation_between(orientation, turned);
+    world_.set_wall_motion(c.wall, (target - position) / H, phi / H, position);
   }
   // 2. The World's steps over the interval, each wall's load summed with velocity Verlet's weights
   // (h/2 at both ends of the interval, h between: the half kicks the grains received). step(0)

@@ -67,7 +67,9 @@ class BulletCoupling {
   // wall(index) is its wall id. A body not in `dynamics`, or coupled twice, is refused.
   int couple(btRigidBody* body, const Material& material, int resolution = 24);
 
-  // One coupled step (see the top of this file): the World and Bullet both advance by bullet_dt. Throws
+  // One coupled step (see the top of this file): the World and Bullet both advance by bullet_dt.
+  // Advance a coupled pair with this alone (a World::step or stepSimulation between coupled steps
+  // moves one side without the other). Throws
   // std::invalid_argument when world.dt() no longer divides bullet_dt.
   void step();
   void step(long n) {
