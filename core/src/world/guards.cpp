@@ -351,7 +351,8 @@ std::string World::periodic_checks() {
   }
   if (domain_set_) {
     for (int b = 0; b < n_bodies(); ++b) {
-      const Vec3& x = state_.position[b];
+      // With periodic boundaries, where the body is reported: in the cell.
+      const Vec3 x = model_.periodic.any() ? model_.periodic.wrap(state_.position[b]) : state_.position[b];
       if ((x.array() >= domain_lower_.array()).all() && (x.array() <= domain_upper_.array()).all()) continue;
       if (std::find(lost_.begin(), lost_.end(), b) != lost_.end()) continue;
       lost_.push_back(b);
