@@ -161,6 +161,11 @@ def main() -> int:
     ap.add_argument("--midphase", default="bullet", choices=("bullet", "brute_force"))
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--json", default="", help="write the figures here too")
+    ap.add_argument("--jitter", type=float, default=0.0,
+                    help="m: displace each starting position by uniform [-j, j] per coordinate (default 0: the "
+                         "shared case's exact lattice, whose planes of grains stay planes until round-off breaks the "
+                         "symmetry; see docs/performance.md 'Drum')")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the jitter")
     args = ap.parse_args()
     os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
     import clumpdem as cd
@@ -173,6 +178,10 @@ def main() -> int:
     drum = world.add_mesh(args.stl, material=grain, midphase=args.midphase)
     ball = cd.Template.sphere(radius=RADIUS, material=grain)
     start = lattice()
+    if args.jitter > 0.0:
+        if not args.jitter < 0.5 * (SPACING - 2 * RADIUS):
+            raise SystemExit(f"--jitter {args.jitter} m would let neighbours overlap (gap {SPACING - 2 * RADIUS} m)")
+        start = start + np.random.default_rng(args.seed).uniform(-args.jitter, args.jitter, start.shape)
     for p in start:
         world.add_body(ball, position=tuple(p))
     omega = 2 * math.pi / args.period

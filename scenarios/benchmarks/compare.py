@@ -227,7 +227,7 @@ def drum_case(args) -> int:
             out = os.path.join(tmp, "result.json")
             cmd = [args.python, os.path.join(ROOT, "scenarios", "drum.py"), "--duration", str(args.duration),
                    "--measure-from", str(args.measure_from), "--stl", os.path.join(tmp, "drum.stl"), "--out", "",
-                   "--png", "", "--json", out, "--threads", str(args.threads)]
+                   "--png", "", "--json", out, "--threads", str(args.threads), "--jitter", str(args.jitter)]
             r = run_child(cmd, tmp, env, os.path.join(tmp, "log.txt"), args.timeout)
             if r["rc"] == 0:
                 with open(out) as f:
@@ -240,7 +240,19 @@ def drum_case(args) -> int:
             tmp = tempfile.mkdtemp(prefix="drum_liggghts_")
             try:
                 for name in ("in.drum", "drum.stl"):
-                    shutil.copy(os.path.join(case_dir, "liggghts", name), tmp)
+                    shutil.copyfile(os.path.join(case_dir, "liggghts", name), os.path.join(tmp, name))
+                if args.jitter > 0.0:
+                    # The same jitter, LIGGGHTS's way (its seeds must be primes above 10000).
+                    path = os.path.join(tmp, "in.drum")
+                    with open(path) as f:
+                        text = f.read()
+                    anchor = "velocity        all set 0. 0. 0."
+                    if anchor not in text:
+                        raise SystemExit("in.drum has changed: cannot place the jitter before its velocity line")
+                    text = text.replace(anchor, f"displace_atoms  all random {args.jitter!r} {args.jitter!r} "
+                                                f"{args.jitter!r} 10007 units box\n" + anchor)
+                    with open(path, "w") as f:
+                        f.write(text)
                 os.makedirs(os.path.join(tmp, "post"))
                 cmd = ["liggghts", "-in", "in.drum", "-var", "period", "2.0", "-var", "tend", str(args.duration)]
                 r = run_child(cmd, tmp, dict(os.environ, OMP_NUM_THREADS="1"), os.path.join(tmp, "log.txt"),
@@ -272,7 +284,7 @@ def drum_case(args) -> int:
               + ", ".join(f"{x:.3g}" for x in pairs) + ")")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"case": "drum", "isa": isa(), "runs": runs}, f, indent=1)
+            json.dump({"case": "drum", "isa": isa(), "jitter": args.jitter, "duration": args.duration, "measure_from": args.measure_from, "runs": runs}, f, indent=1)
     return 0 if runs else 1
 
 
@@ -352,6 +364,9 @@ def main() -> int:
                     help=f"clumpdem's rolling friction mu_r with a rolling model (default {ROLLING_FRICTION})")
     ap.add_argument("--duration", type=float, default=4.0, help="drum: simulated seconds (default 4)")
     ap.add_argument("--measure-from", type=float, default=2.5, help="drum: start of the measurement, s")
+    ap.add_argument("--jitter", type=float, default=0.0,
+                    help="drum: m, random displacement of the starting lattice in both codes (uniform [-j, j] per "
+                         "coordinate; LIGGGHTS: displace_atoms random); 0: the shared case as it is")
     args = ap.parse_args()
     if args.case == "drum":
         return drum_case(args)

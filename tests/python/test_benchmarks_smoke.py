@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -81,3 +82,19 @@ def test_drum_scenario_smoke(tmp_path):
     r = json.loads(js.read_text())
     assert r["spheres"] == 2640 and r["steps"] == 100 and r["angle_centroid_deg"]["n"] == 1
     assert (tmp_path / "drum.png").stat().st_size > 10000 and (tmp_path / "drum.h5").exists()
+    # --jitter moves every start off the lattice by at most j per coordinate; too much is refused.
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(tmp_path / "drum.h5", "r") as f:
+        exact = f["/body/position"][0]
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/drum.py"), "--duration", "0.00001",
+                          "--measure-from", "0", "--stl", str(tmp_path / "drum.stl"), "--out",
+                          str(tmp_path / "jitter.h5"), "--png", "", "--jitter", "1e-4"],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    with h5py.File(tmp_path / "jitter.h5", "r") as f:
+        moved = f["/body/position"][0] - exact
+    assert 0.9e-4 < np.abs(moved).max() <= 1e-4 and np.abs(moved[:, 1]).min() > 0.0
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/drum.py"), "--duration", "0.00001",
+                          "--stl", str(tmp_path / "drum.stl"), "--out", "", "--png", "", "--jitter", "5e-4"],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode != 0 and "would let neighbours overlap" in out.stderr
