@@ -2,6 +2,8 @@
 // and the quaternion helpers the integrator needs. Units are SI throughout.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -38,6 +40,25 @@ inline Quat matrix_to_quat(const Mat3& m) {
   Quat q(e.w(), e.x(), e.y(), e.z());
   if (q[0] < 0) q = -q;
   return q / q.norm();
+}
+
+// The unit quaternion of a rotation by the vector phi (axis phi / |phi|, angle |phi|).
+inline Quat rotation_quat(const Vec3& phi) {
+  const double angle = phi.norm();
+  if (!(angle > 0.0)) return quat_identity();
+  const double s = std::sin(0.5 * angle) / angle;
+  return Quat(std::cos(0.5 * angle), s * phi.x(), s * phi.y(), s * phi.z());
+}
+
+// q (x) conj(p) as a rotation vector (the rotation from p to q: q = rotation_quat(phi) p), angle
+// in [0, pi].
+inline Vec3 rotation_between(const Quat& p, const Quat& q) {
+  Quat r = quat_mul(q, quat_conj(p));
+  if (r[0] < 0.0) r = -r;
+  const Vec3 v(r[1], r[2], r[3]);
+  const double s = v.norm();
+  if (!(s > 0.0)) return Vec3::Zero();
+  return (2.0 * std::atan2(s, r[0]) / s) * v;
 }
 
 }  // namespace clumpdem

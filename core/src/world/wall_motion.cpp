@@ -15,24 +15,6 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 
-// The unit quaternion of a rotation by the vector phi (axis phi / |phi|, angle |phi|).
-Quat rotation_quat(const Vec3& phi) {
-  const double angle = phi.norm();
-  if (!(angle > 0.0)) return quat_identity();
-  const double s = std::sin(0.5 * angle) / angle;
-  return Quat(std::cos(0.5 * angle), s * phi.x(), s * phi.y(), s * phi.z());
-}
-
-// q ⊗ conj(p) as a rotation vector (the rotation from p to q), angle in [0, pi].
-Vec3 rotation_between(const Quat& p, const Quat& q) {
-  Quat r = quat_mul(q, quat_conj(p));
-  if (r[0] < 0.0) r = -r;
-  const Vec3 v(r[1], r[2], r[3]);
-  const double s = v.norm();
-  if (!(s > 0.0)) return Vec3::Zero();
-  return (2.0 * std::atan2(s, r[0]) / s) * v;
-}
-
 Quat slerp(const Quat& a, Quat b, double u) {
   if (a.dot(b) < 0.0) b = -b;
   return quat_mul(rotation_quat(u * rotation_between(a, b)), a);

@@ -141,23 +141,6 @@ TriangleMesh convex_hull(const std::vector<btVector3>& points, const std::string
   return b.take();
 }
 
-// The unit quaternion of a rotation by the vector phi, and the rotation vector from p to q
-// (q = rotation_quat(phi) p, angle in [0, pi]).
-Quat rotation_quat(const Vec3& phi) {
-  const double angle = phi.norm();
-  if (!(angle > 0.0)) return quat_identity();
-  const double s = std::sin(0.5 * angle) / angle;
-  return Quat(std::cos(0.5 * angle), s * phi.x(), s * phi.y(), s * phi.z());
-}
-Vec3 rotation_between(const Quat& p, const Quat& q) {
-  Quat r = quat_mul(q, quat_conj(p));
-  if (r[0] < 0.0) r = -r;
-  const Vec3 v(r[1], r[2], r[3]);
-  const double s = v.norm();
-  if (!(s > 0.0)) return Vec3::Zero();
-  return (2.0 * std::atan2(s, r[0]) / s) * v;
-}
-
 struct TriangleCollector : btInternalTriangleIndexCallback {
   MeshBuilder* builder = nullptr;
   void internalProcessTriangleIndex(btVector3* t, int, int) override {
