@@ -16,7 +16,8 @@ add_executable(test_core
   test_submodels.cpp
   test_guards.cpp
   test_mesh_walls.cpp
-  test_wall_motion.cpp)
+  test_wall_motion.cpp
+  test_remove_bodies.cpp)
 target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_core PRIVATE clumpdem::core GTest::gtest_main)
 # Passive OpenMP waiting: under ctest -j the threads tests share the cores with other tests,

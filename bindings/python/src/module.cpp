@@ -744,6 +744,29 @@ PYBIND11_MODULE(_core, m) {
              Vec3 angular_velocity) { return w.add_body(t, position, orientation, velocity, angular_velocity); },
           py::arg("template"), py::kw_only(), py::arg("position"), py::arg("orientation") = quat_identity(),
           py::arg("velocity") = Vec3::Zero(), py::arg("angular_velocity") = Vec3::Zero())
+      .def(
+          "remove_bodies",
+          [](World& w, const py::object& ids) {
+            // A 1-d sequence or array of integers (an empty one of any dtype); floats (NaN
+            // included) and booleans are refused, as are values beyond int.
+            const py::array a = py::module_::import("numpy").attr("asarray")(ids);
+            if (a.ndim() != 1) fail("remove_bodies: ids must be a 1-d sequence of body indices (got ", a.ndim(), " dimensions)");
+            const char kind = a.dtype().kind();
+            if (a.size() > 0 && kind != 'i' && kind != 'u')
+              fail("remove_bodies: ids must be integers (got dtype ", py::str(a.dtype()).cast<std::string>(), ")");
+            const auto v = py::array_t<std::int64_t, py::array::forcecast>::ensure(a);
+            std::vector<int> out;
+            for (py::ssize_t k = 0; k < v.size(); ++k) {
+              const std::int64_t b = v.at(k);
+              if (b < 0 || b >= w.n_bodies())
+                fail("remove_bodies: no body ", b, " (entry ", k, " of the ids; the world has ", w.n_bodies(), " bodies)");
+              out.push_back(static_cast<int>(b));
+            }
+            return to_array_1d(w.remove_bodies(out));
+          },
+          py::arg("ids"),
+          "removes the bodies `ids`; the others keep their order, renumbered compactly (body b becomes b minus the "
+          "number of removed ids below it); returns the map old index -> new index (-1: removed)")
       .def("set_external_load", &World::set_external_load, py::arg("body"), py::kw_only(),
            py::arg("force") = Vec3::Zero(), py::arg("torque") = Vec3::Zero())
       .def_property("dt", &World::dt, &World::set_dt, "time step, s")

@@ -99,6 +99,19 @@ class World {
   // Returns the body index.
   int add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& orientation = quat_identity(),
                const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  // Removes the bodies `ids` (any order; each in [0, n_bodies()) and given once, else
+  // std::invalid_argument and nothing changes; an empty list changes nothing). The remaining
+  // bodies keep their order and are numbered compactly: body b becomes b minus the number of
+  // removed ids below it, and their member spheres likewise. Returns the map old index -> new
+  // index (-1 for a removed body). Everything per body and per sphere follows (poses, momenta,
+  // forces, external loads, lost_body_ids(), frozen flags); the contact history of pairs
+  // among the remaining bodies and with walls is kept under the new numbers (a contact keeps
+  // its tangential spring). The neighbour lists are rebuilt at the next step. When no removed
+  // body touched a remaining one at the last evaluation, the forces of the remaining bodies
+  // are unchanged and kept, so that the run goes on bit for bit as if the removed bodies had
+  // never been there; otherwise they are evaluated again at the next step, as after add_body.
+  // Refused while a writer has begun (its scene is fixed: close_writers() first).
+  std::vector<int> remove_bodies(const std::vector<int>& ids);
   // A constant external force (N) and torque (N m), world frame, on one body.
   void set_external_load(int body, const Vec3& force, const Vec3& torque);
   // Replaces the broadphase. The default is the core's uniform grid (GridBroadPhase), the
@@ -296,7 +309,7 @@ class World {
   // angular velocities may then be released once used).
   void prepare(bool stepping);
   // What an edit of the scene makes stale: the one place that decides it.
-  enum class Edit { interaction, wall, body, broadphase, load };
+  enum class Edit { interaction, wall, body, removal, broadphase, load };
   void invalidate(Edit edit);
   void rebuild_neighbors();
   int register_wall(bool mesh, int index);

@@ -2,6 +2,8 @@
 // edit makes stale (World::invalidate()); the interaction table compiled (check_scene()).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "clumpdem/contact_law.hpp"
 #include "clumpdem/error.hpp"
@@ -30,12 +32,15 @@ Quat stages::unit_quaternion(const Quat& q, const std::string& what) {
 //                the forces;
 //   wall, body   the same (which material pairs must have interactions, the lists, the
 //                kernels' wall and body tables);
+//   removal      bodies removed that touched no remaining body (remove_bodies()): the table's
+//                check and the lists; the forces of the remaining bodies hold;
 //   broadphase   the neighbour lists;
 //   load         the forces.
 void World::invalidate(Edit edit) {
-  if (edit == Edit::interaction || edit == Edit::wall || edit == Edit::body) scene_checked_ = false;
+  if (edit == Edit::interaction || edit == Edit::wall || edit == Edit::body || edit == Edit::removal)
+    scene_checked_ = false;
   if (edit != Edit::load) neighbors_valid_ = false;
-  if (edit != Edit::broadphase) forces_valid_ = false;
+  if (edit != Edit::broadphase && edit != Edit::removal) forces_valid_ = false;
   // The step and skin writers see (prepare() sets them again before every run).
   model_.dt = dt();
   model_.skin = effective_skin();
@@ -207,6 +212,184 @@ int World::add_body(const TemplatePtr& tmpl, const Vec3& position, const Quat& o
   }
   invalidate(Edit::body);
   return body;
+}
+
+namespace {
+
+// v cut to the entries whose keep[i] is set (order kept); a vector of another size (an array not
+// held, e.g. empty) is left as it is.
+template <class T>
+void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
+  if (v.size() != keep.size()) return;
+  std::size_t e = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (keep[i]) v[e++] = v[i];
+  v.resize(e);
+}
+
+// The slots of a pair list whose key `renumber` maps to a new key (kUnused: dropped), every
+// array held compacted alike; the keys' order is kept (the renumbering is increasing).
+constexpr std::uint64_t kUnused = ~std::uint64_t{0};
+template <class F>
+void compact_list(PairList& l, F renumber) {
+  std::vector<std::uint8_t> keep(l.size());
+  std::vector<std::uint64_t> keys;
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    const std::uint64_t nk = renumber(l.key[k]);
+    keep[k] = nk != kUnused;
+    if (keep[k]) keys.push_back(nk);
+  }
+  l.key.swap(keys);
+  compact(l.xi, keep);
+  compact(l.force, keep);
+  compact(l.touching, keep);
+  compact(l.rolling, keep);
+  compact(l.couple, keep);
+  compact(l.twisting_couple, keep);
+  compact(l.twisting, keep);
+  compact(l.cohesion, keep);
+}
+
+}  // namespace
+
+std::vector<int> World::remove_bodies(const std::vector<int>& ids) {
+  const int n = n_bodies();
+  // Checked before anything changes.
+  std::vector<std::uint8_t> keep_body(n, 1);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const int b = ids[k];
+    if (b < 0 || b >= n)
+      fail("remove_bodies: no body ", b, " (entry ", k, " of the ids; the world has ", n, " bodies)");
+    if (!keep_body[b]) fail("remove_bodies: body ", b, " is given more than once (entry ", k, " of the ids)");
+    keep_body[b] = 0;
+  }
+  for (const WriterEntry& w : writers_)
+    if (w.begun)
+      fail("remove_bodies: a writer has begun, and its scene is fixed; call close_writers() first (",
+           ids.size(), " bodies were to be removed)");
+  std::vector<int> new_body(n, -1);
+  for (int b = 0, e = 0; b < n; ++b)
+    if (keep_body[b]) new_body[b] = e++;
+  if (ids.empty()) return new_body;
+
+  // Per sphere: kept, and its new index.
+  const int ns = n_spheres();
+  std::vector<std::uint8_t> keep_sphere(ns);
+  std::vector<int> new_sphere(ns, -1);
+  for (int s = 0, e = 0; s < ns; ++s) {
+    keep_sphere[s] = keep_body[model_.sphere_body[s]];
+    if (keep_sphere[s]) new_sphere[s] = e++;
+  }
+  // Whether a removed body touched a remaining one at the last evaluation (their forces then
+  // include it, and are evaluated again).
+  bool touched = false;
+  const PairList& sp = state_.sphere_pairs;
+  for (std::size_t k = 0; k < sp.size() && !touched; ++k)
+    touched = sp.touching[k] && keep_sphere[stages::key_first(sp.key[k])] != keep_sphere[stages::key_second(sp.key[k])];
+
+  // The contact history, renumbered: sphere pairs by both spheres, wall and mesh pairs by the first.
+  using stages::key_first;
+  using stages::key_second;
+  using stages::pair_key;
+  auto sphere_pair = [&](std::uint64_t key) {
+    const int i = key_first(key), j = key_second(key);
+    return keep_sphere[i] && keep_sphere[j] ? pair_key(new_sphere[i], new_sphere[j]) : kUnused;
+  };
+  auto sphere_wall = [&](std::uint64_t key) {
+    const int s = key_first(key);
+    return keep_sphere[s] ? pair_key(new_sphere[s], key_second(key)) : kUnused;
+  };
+  compact_list(state_.sphere_pairs, sphere_pair);
+  compact_list(state_.wall_pairs, sphere_wall);
+  {
+    MeshContacts& mc = state_.mesh_contacts;
+    std::vector<std::uint8_t> keep(mc.size());
+    for (std::size_t k = 0; k < mc.size(); ++k) keep[k] = keep_sphere[key_first(mc.list.key[k])];
+    compact_list(mc.list, sphere_wall);
+    compact(mc.normal, keep);
+    compact(mc.point, keep);
+    compact(mc.overlap, keep);
+    MeshCandidates& cand = state_.mesh_candidates;
+    MeshCandidates kept;
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      const std::uint64_t nk = sphere_wall(cand.key[k]);
+      if (nk == kUnused) continue;
+      kept.key.push_back(nk);
+      kept.triangle.insert(kept.triangle.end(), cand.triangle.begin() + cand.first[k],
+                           cand.triangle.begin() + cand.first[k + 1]);
+      kept.first.push_back(static_cast<long>(kept.triangle.size()));
+    }
+    cand = std::move(kept);
+  }
+  // The overlap warnings given (sphere pairs; wall pairs with the top bit; mesh pairs with the
+  // top two bits), renumbered and sorted again.
+  {
+    std::vector<std::uint64_t> warned;
+    for (const std::uint64_t key : overlap_warned_) {
+      const std::uint64_t tag = key & 0xc000000000000000ull;
+      if (tag == 0) {
+        const std::uint64_t nk = sphere_pair(key);
+        if (nk != kUnused) warned.push_back(nk);
+      } else {
+        const int s = static_cast<int>((key >> 32) & 0x3fffffffu);
+        if (s < ns && keep_sphere[s]) warned.push_back(pair_key(new_sphere[s], key_second(key)) | tag);
+      }
+    }
+    std::sort(warned.begin(), warned.end());
+    overlap_warned_.swap(warned);
+  }
+  // Bodies found outside the domain box: the removed ones forgotten, the others renumbered.
+  {
+    std::vector<int> lost;
+    for (const int b : lost_)
+      if (keep_body[b]) lost.push_back(new_body[b]);
+    lost_.swap(lost);
+  }
+
+  // Per body.
+  compact(model_.body_template, keep_body);
+  compact(model_.body_inv_mass, keep_body);
+  compact(model_.body_inv_inertia, keep_body);
+  compact(model_.body_isotropic, keep_body);
+  compact(model_.body_plain_sphere, keep_body);
+  compact(model_.body_frozen, keep_body);
+  compact(model_.body_first_sphere, keep_body);
+  for (int& f : model_.body_first_sphere) f = new_sphere[f];
+  compact(state_.position, keep_body);
+  compact(state_.velocity, keep_body);
+  compact(state_.angular_momentum, keep_body);
+  compact(state_.orientation, keep_body);
+  compact(state_.force, keep_body);
+  compact(state_.torque, keep_body);
+  compact(state_.external_force, keep_body);
+  compact(state_.external_torque, keep_body);
+  state_.external_loads = false;
+  for (std::size_t b = 0; b < state_.external_force.size(); ++b)
+    state_.external_loads =
+        state_.external_loads || !state_.external_force[b].isZero(0.0) || !state_.external_torque[b].isZero(0.0);
+  compact(state_.contact_velocity, keep_body);
+  compact(state_.contact_angular_velocity, keep_body);
+  if (state_.angular_velocity_valid && state_.angular_velocity_cache.size() == static_cast<std::size_t>(n))
+    compact(state_.angular_velocity_cache, keep_body);
+  else
+    state_.release_angular_velocity();
+  compact(work_.rebuild_position, keep_body);
+  compact(work_.rebuild_orientation, keep_body);
+  // Per sphere.
+  compact(model_.sphere_radius, keep_sphere);
+  compact(model_.sphere_material, keep_sphere);
+  compact(model_.sphere_body, keep_sphere);
+  for (int& b : model_.sphere_body) b = new_body[b];
+  compact(state_.sphere_position, keep_sphere);
+  model_.min_sphere_radius = std::numeric_limits<double>::infinity();
+  for (const double r : model_.sphere_radius) model_.min_sphere_radius = std::min(model_.min_sphere_radius, r);
+  // The block tables and the contact partition follow the lists at their rebuild (check_scene()
+  // redoes the body blocks and spheres_are_bodies).
+  work_.contact_ranges = 0;
+  // The first-step guards saw the remaining bodies when they had seen all (else they run again).
+  checked_bodies_ = checked_bodies_ == n ? n_bodies() : -1;
+  invalidate(touched ? Edit::body : Edit::removal);
+  return new_body;
 }
 
 void World::set_external_load(int body, const Vec3& force, const Vec3& torque) {
