@@ -40,11 +40,18 @@ struct Scene {
   std::vector<int> far;
 };
 
-Scene make_scene(const SceneMaterials& m, bool far, bool touching) {
+Scene make_scene(const SceneMaterials& m, bool far, bool touching, bool mesh_floor = false) {
   Scene s;
   s.world = std::make_unique<World>(Vec3(0, 0, -9.81));
   World& w = *s.world;
-  w.add_plane(Vec3::Zero(), Vec3::UnitZ(), m.wall);
+  if (mesh_floor) {  // the floor as a mesh of two triangles, 1 m square, normals up
+    TriangleMesh floor;
+    floor.vertices = {Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0)};
+    floor.triangles = {{0, 1, 2}, {0, 2, 3}};
+    w.add_mesh(floor, m.wall);
+  } else {
+    w.add_plane(Vec3::Zero(), Vec3::UnitZ(), m.wall);
+  }
   w.set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
   w.set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
   const TemplatePtr sphere = Template::sphere(kR, m.grain), cl = clump(m.grain);
@@ -133,6 +140,27 @@ TEST(RemoveBodies, FarBodiesLeaveTheRunBitForBit) {
   const ContactRecord* ab_end = pair_record(with.world->contacts(), 0, 1);
   ASSERT_NE(ab_end, nullptr);
   EXPECT_GT(tangential(*ab_end), 0.0);
+}
+
+// The same with the floor a mesh wall: the sphere-mesh contacts' history renumbered.
+TEST(RemoveBodies, FarBodiesLeaveTheRunBitForBitOnAMesh) {
+  SceneMaterials m;
+  Scene with = make_scene(m, true, false, true), without = make_scene(m, false, false, true);
+  with.world->step(3000);
+  without.world->step(3000);
+  ASSERT_EQ(with.world->state().mesh_contacts.size(), 2u);
+  for (const ContactRecord& c : with.world->contacts())
+    for (int f : with.far) EXPECT_NE(c.body_a, f);
+  EXPECT_GT(with.world->state().mesh_contacts.list.xi[0].norm(), 0.0);
+  with.world->remove_bodies({with.far[1], with.far[0], with.far[2]});
+  EXPECT_EQ(with.world->state().mesh_contacts.list.key, without.world->state().mesh_contacts.list.key);
+  EXPECT_EQ(with.world->state().mesh_contacts.list.xi, without.world->state().mesh_contacts.list.xi);
+  EXPECT_EQ(with.world->state().mesh_candidates.key, without.world->state().mesh_candidates.key);
+  with.world->step(3000);
+  without.world->step(3000);
+  for (int b = 0; b < 2; ++b) expect_same_bodies(*with.world, b, *without.world, b);
+  EXPECT_EQ(with.world->state_hash(), without.world->state_hash());
+  EXPECT_EQ(with.world->wall_force(0), without.world->wall_force(0));
 }
 
 // A removed body that touched a remaining one: the forces are evaluated again, and the other
