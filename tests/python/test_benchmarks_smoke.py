@@ -81,3 +81,22 @@ def test_drum_scenario_smoke(tmp_path):
     r = json.loads(js.read_text())
     assert r["spheres"] == 2640 and r["steps"] == 100 and r["angle_centroid_deg"]["n"] == 1
     assert (tmp_path / "drum.png").stat().st_size > 10000 and (tmp_path / "drum.h5").exists()
+
+
+def test_hopper_scenario_smoke(tmp_path):
+    # 400 grains per orifice, 0.1 s settling and 0.2 s of discharge with removal below the cut:
+    # the table printed, the JSON, HDF5 and picture written, grains discharged and removed.
+    js = tmp_path / "hopper.json"
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/hopper.py"), "--quick",
+                          "--stl-prefix", str(tmp_path / "hopper"), "--out", str(tmp_path / "hopper.h5"),
+                          "--png", str(tmp_path / "hopper.png"), "--json", str(js)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "| D/d | D (mm) | rho_b" in out.stdout and "C fitted to all sizes" in out.stdout
+    data = json.loads(js.read_text())
+    assert [c["D_over_d"] for c in data["cases"]] == [5.0, 6.5, 8.0]
+    for c in data["cases"]:
+        # The core of so small a bed holds some 40 grain centres: a loose check of rho_b.
+        assert c["grains"] == 400 and 0.45 < c["packing_fraction"] < 0.75
+        assert c["removed"] > 0 and c["discharged_fraction"] > 0.1
+    assert (tmp_path / "hopper.png").stat().st_size > 10000 and (tmp_path / "hopper.h5").exists()
