@@ -163,6 +163,52 @@ TEST(RemoveBodies, FarBodiesLeaveTheRunBitForBitOnAMesh) {
   EXPECT_EQ(with.world->wall_force(0), without.world->wall_force(0));
 }
 
+// Periodic boundaries along x: A and B touch through the cell's face (B's image presses on A)
+// and the far bodies cross the faces; removing them leaves the rest bit for bit as in a world
+// that never had them (the pairs' images and the bodies' cell counts compacted).
+TEST(RemoveBodies, FarBodiesLeaveThePeriodicRunBitForBit) {
+  SceneMaterials m;
+  const double half = 10e-3;  // the cell is -half <= x < half
+  auto build = [&](bool far) {
+    auto w = std::make_unique<World>(Vec3(0, 0, -9.81));
+    w->add_plane(Vec3::Zero(), Vec3::UnitZ(), m.wall);
+    w->set_interaction(m.grain, m.grain, Interaction::from_restitution(0.5, 0.5));
+    w->set_interaction(m.grain, m.wall, Interaction::from_restitution(0.5, 0.5));
+    w->set_periodic(0, -half, half);
+    const TemplatePtr sphere = Template::sphere(kR, m.grain), cl = clump(m.grain);
+    std::vector<int> ids;
+    if (far) ids.push_back(w->add_body(cl, Vec3(9e-3, 0.0, 5.0), quat_identity(), Vec3(0.5, 0, 0)));
+    const int a = w->add_body(sphere, Vec3(half - 1.0001 * kR, 0, 1.0001 * kR), quat_identity(), Vec3(0.05, 0, 0));
+    if (far) ids.push_back(w->add_body(sphere, Vec3(-9.5e-3, 0.2, 4.0), quat_identity(), Vec3(-0.4, 0, 0.2)));
+    const int b = w->add_body(sphere, Vec3(-half + 1.0001 * kR, 0, 1.0001 * kR), quat_identity(), Vec3(0.05, 0.05, 0));
+    w->set_external_load(b, Vec3(-1e-4, 0, 0), Vec3::Zero());
+    w->set_dt(2e-6);
+    return std::make_tuple(std::move(w), ids, a, b);
+  };
+  auto [with, far, a, b] = build(true);
+  auto [without, none, a0, b0] = build(false);
+  with->step(3000);
+  without->step(3000);
+  const ContactRecord* ab = pair_record(with->contacts(), a, b);
+  ASSERT_NE(ab, nullptr) << "A and B must touch through the face";
+  EXPECT_GT(tangential(*ab), 0.0);
+  for (const ContactRecord& c : with->contacts())
+    for (int f : far) EXPECT_NE(c.body_a, f);
+  int crossed = 0;  // the far bodies have crossed the faces
+  for (int f : far) crossed += std::abs(with->body_image()[f][0]);
+  EXPECT_GT(crossed, 0);
+  with->remove_bodies(far);
+  ASSERT_EQ(with->n_bodies(), 2);
+  EXPECT_EQ(with->state().sphere_pair_image, without->state().sphere_pair_image);
+  EXPECT_EQ(with->body_image(), without->body_image());
+  with->step(3000);
+  without->step(3000);
+  for (int k = 0; k < 2; ++k) expect_same_bodies(*with, k, *without, k);
+  EXPECT_EQ(with->body_image(), without->body_image());
+  EXPECT_EQ(with->state_hash(), without->state_hash());
+  (void)a0, (void)b0, (void)none;
+}
+
 // A removed body that touched a remaining one: the forces are evaluated again, and the other
 // contacts keep their tangential springs, bit for bit; the sliding pair goes on sliding at
 // mu F_n. (The tangential force alone cannot tell a kept spring from a fresh one here: the

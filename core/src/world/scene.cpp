@@ -1,6 +1,7 @@
 // The scene: materials and interactions, walls, bodies, external loads, the broadphase; what an
 // edit makes stale (World::invalidate()); the interaction table compiled (check_scene()).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -64,12 +65,46 @@ void World::set_interaction(const Material& a, const Material& b, const Interact
   invalidate(Edit::interaction);
 }
 
+// A plane must be parallel to every periodic axis (it is not repeated with the cell).
+void World::check_plane_periodic(const Vec3& normal) const {
+  static const char* const names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a)
+    if (model_.periodic.on[a] && std::abs(normal[a]) > 1e-12)
+      fail("a plane with normal ", fmt(normal), " is not parallel to the periodic axis ", names[a],
+           ": planes are not repeated with the cell (use a normal with zero ", names[a], " component)");
+}
+
+void World::set_periodic(int axis, double lower, double upper) {
+  if (axis < 0 || axis > 2) fail("periodic axis must be 0, 1 or 2 (x, y, z) (got ", axis, ")");
+  if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper))
+    fail("periodic cell needs finite lower < upper (got ", lower, ", ", upper, ")");
+  PeriodicCell cell = model_.periodic;
+  cell.on[axis] = true;
+  cell.lower[axis] = lower;
+  cell.upper[axis] = upper;
+  std::swap(cell, model_.periodic);
+  try {
+    for (const Wall& w : model_.walls) check_plane_periodic(w.normal);
+  } catch (...) {
+    std::swap(cell, model_.periodic);
+    throw;
+  }
+  invalidate(Edit::wall);
+}
+
+void World::clear_periodic(int axis) {
+  if (axis < 0 || axis > 2) fail("periodic axis must be 0, 1 or 2 (x, y, z) (got ", axis, ")");
+  model_.periodic.on[axis] = false;
+  invalidate(Edit::wall);
+}
+
 int World::add_plane(const Vec3& point, const Vec3& normal, const Material& material) {
   // A finite point and a non-zero finite normal.
   if (!point.allFinite()) fail("plane point must be finite (got ", fmt(point), ")");
   if (!normal.allFinite() || !(normal.norm() > 0.0))
     fail("plane normal must be finite and non-zero (got ", fmt(normal), ")");
   Wall w{point, normal / normal.norm(), 0};
+  check_plane_periodic(w.normal);
   // Every existing body must be on the inner side.
   for (int s = 0; s < n_spheres(); ++s)
     if ((state_.sphere_position[s] - w.point).dot(w.normal) <= 0.0)
@@ -231,7 +266,7 @@ void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
 // array held compacted alike; the keys' order is kept (the renumbering is increasing).
 constexpr std::uint64_t kUnused = ~std::uint64_t{0};
 template <class F>
-void compact_list(PairList& l, F renumber) {
+std::vector<std::uint8_t> compact_list(PairList& l, F renumber) {
   std::vector<std::uint8_t> keep(l.size());
   std::vector<std::uint64_t> keys;
   for (std::size_t k = 0; k < l.size(); ++k) {
@@ -248,6 +283,7 @@ void compact_list(PairList& l, F renumber) {
   compact(l.twisting_couple, keep);
   compact(l.twisting, keep);
   compact(l.cohesion, keep);
+  return keep;
 }
 
 }  // namespace
@@ -299,7 +335,8 @@ std::vector<int> World::remove_bodies(const std::vector<int>& ids) {
     const int s = key_first(key);
     return keep_sphere[s] ? pair_key(new_sphere[s], key_second(key)) : kUnused;
   };
-  compact_list(state_.sphere_pairs, sphere_pair);
+  // Periodic boundaries: the sphere pairs' images (per slot) go with them.
+  compact(state_.sphere_pair_image, compact_list(state_.sphere_pairs, sphere_pair));
   compact_list(state_.wall_pairs, sphere_wall);
   {
     MeshContacts& mc = state_.mesh_contacts;
@@ -367,6 +404,14 @@ std::vector<int> World::remove_bodies(const std::vector<int>& ids) {
   for (std::size_t b = 0; b < state_.external_force.size(); ++b)
     state_.external_loads =
         state_.external_loads || !state_.external_force[b].isZero(0.0) || !state_.external_torque[b].isZero(0.0);
+  // Periodic boundaries: the cells each body was moved by (held for the bodies there were at the
+  // last wrap, a prefix of them).
+  {
+    std::vector<std::array<int, 3>> image;
+    for (std::size_t b = 0; b < state_.image.size(); ++b)
+      if (keep_body[b]) image.push_back(state_.image[b]);
+    state_.image.swap(image);
+  }
   compact(state_.contact_velocity, keep_body);
   compact(state_.contact_angular_velocity, keep_body);
   if (state_.angular_velocity_valid && state_.angular_velocity_cache.size() == static_cast<std::size_t>(n))
