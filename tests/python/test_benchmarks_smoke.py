@@ -42,6 +42,15 @@ def test_settle_clumps_smoke():
     assert "contacts_per_sphere=" in out.stdout and "per_sphere=" in out.stdout
 
 
+def test_periodic_benchmark_smoke():
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/benchmarks/periodic.py"), "--nx", "8", "--nz",
+                          "3", "--steps", "20000", "--reps", "1"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "8 x 8 x 3 spheres, 20000 steps" in out.stdout and out.stdout.count("sphere_steps_per_s=") == 2
+    through = int(out.stdout.split(" through an image")[0].rsplit(" ", 1)[1])
+    assert through > 0  # the settled layer touches its images
+
+
 def _compare(tmp_path, case, peers):
     js = tmp_path / f"{case}.json"
     out = subprocess.run([sys.executable, os.path.join(ROOT, "scenarios/benchmarks/compare.py"), "--case", case,
