@@ -70,6 +70,7 @@ Scene make_scene(const SceneMaterials& m, bool far, bool touching, bool mesh_flo
 double tangential(const ContactRecord& c) { return (c.force - c.force.dot(c.normal) * c.normal).norm(); }
 
 // The sphere-sphere record of bodies (i, j), or null.
+const ContactRecord* pair_record(const std::vector<ContactRecord>&& cs, int i, int j) = delete;
 const ContactRecord* pair_record(const std::vector<ContactRecord>& cs, int i, int j) {
   for (const ContactRecord& c : cs)
     if (c.wall < 0 && ((c.body_a == i && c.body_b == j) || (c.body_a == j && c.body_b == i))) return &c;
@@ -137,7 +138,8 @@ TEST(RemoveBodies, FarBodiesLeaveTheRunBitForBit) {
   for (int b = 0; b < 2; ++b) expect_same_bodies(*with.world, b, *without.world, b);
   EXPECT_EQ(with.world->state_hash(), without.world->state_hash());
   EXPECT_EQ(with.world->time(), without.world->time());
-  const ContactRecord* ab_end = pair_record(with.world->contacts(), 0, 1);
+  const std::vector<ContactRecord> end = with.world->contacts();  // held: the record points into it
+  const ContactRecord* ab_end = pair_record(end, 0, 1);
   ASSERT_NE(ab_end, nullptr);
   EXPECT_GT(tangential(*ab_end), 0.0);
 }
@@ -189,7 +191,8 @@ TEST(RemoveBodies, FarBodiesLeaveThePeriodicRunBitForBit) {
   auto [without, none, a0, b0] = build(false);
   with->step(3000);
   without->step(3000);
-  const ContactRecord* ab = pair_record(with->contacts(), a, b);
+  const std::vector<ContactRecord> records = with->contacts();  // held: the record points into it
+  const ContactRecord* ab = pair_record(records, a, b);
   ASSERT_NE(ab, nullptr) << "A and B must touch through the face";
   EXPECT_GT(tangential(*ab), 0.0);
   for (const ContactRecord& c : with->contacts())
@@ -247,7 +250,8 @@ TEST(RemoveBodies, TouchingBodyRemovedOthersKeepTheirHistory) {
   for (std::uint64_t key : w.state().sphere_pairs.key) EXPECT_LT(key & 0xffffffffu, 2u);
   for (std::uint64_t key : w.state().wall_pairs.key) EXPECT_LT(key >> 32, 2u);
   w.step(1);
-  const ContactRecord* ab_after = pair_record(w.contacts(), 0, 1);
+  const std::vector<ContactRecord> after = w.contacts();  // held: the record points into it
+  const ContactRecord* ab_after = pair_record(after, 0, 1);
   ASSERT_NE(ab_after, nullptr);
   const double fn = ab_after->force.dot(ab_after->normal);
   note("friction force of the sliding pair before the removal / mu F_n", ft / (0.5 * ab->force.dot(ab->normal)));
