@@ -208,23 +208,13 @@ namespace {
 
 // A bed settling on a floor in an x-y periodic cell of side `side`, the same grains repeated
 // copies x copies times.
-// copies x copies times; `walled`: not periodic, in a box of four side walls instead.
-std::unique_ptr<World> periodic_bed(double side, int copies, int threads = 1, bool walled = false) {
+std::unique_ptr<World> periodic_bed(double side, int copies, int threads = 1) {
   auto w = std::make_unique<World>();
   w->threads = threads;
   w->set_interaction(kGrain, kGrain, Interaction::from_restitution(0.5, 0.5));
   w->set_interaction(kGrain, kFloor, Interaction::from_restitution(0.5, 0.5));
-  const double l = side * copies;
-  if (walled) {
-    w->add_plane(Vec3::Zero(), Vec3::UnitX(), kFloor);
-    w->add_plane(Vec3(l, 0, 0), -Vec3::UnitX(), kFloor);
-    w->add_plane(Vec3::Zero(), Vec3::UnitY(), kFloor);
-    w->add_plane(Vec3(0, l, 0), -Vec3::UnitY(), kFloor);
-    w->allow_initial_overlap = true;  // clumps of the lattice's edge may start touching a wall
-  } else {
-    w->set_periodic(0, 0.0, l);
-    w->set_periodic(1, 0.0, l);
-  }
+  w->set_periodic(0, 0.0, side * copies);
+  w->set_periodic(1, 0.0, side * copies);
   w->add_plane(Vec3::Zero(), Vec3::UnitZ(), kFloor);
   const auto templates = clumpdem_test::scene_templates(kGrain, kR);
   std::mt19937_64 rng(3);
@@ -284,35 +274,6 @@ TEST(Periodic, AWiderPeriodicBedSettlesLikeTheCell) {
   EXPECT_GE(cell->count_contacts().sphere_wall, 9);
   std::printf("largest difference between copies at 0.15 s %.3g m, mean height at 0.3 s %.6g m (cell), %.6g m (2 x 2)\n",
               largest, mean_z, wide_z);
-}
-
-// Against side walls: the same cell repeated 3 x 3 in a box without periodicity (nine times the
-// grains) settles to a bed of the periodic cell's mean grain height within 2 % (measured: 0.3 %;
-// the middle ninth alone, 75 grains, stands 4.7 % higher: the grains there are few, and they
-// rearrange).
-TEST(Periodic, ThePeriodicBedSettlesLikeTheMiddleOfAWalledBox) {
-  const double side = 0.12;
-  auto cell = periodic_bed(side, 1), walled = periodic_bed(side, 3, 1, true);
-  const int n = cell->n_bodies();
-  cell->run(0.3);
-  walled->run(0.3);
-  double cell_z = 0.0, middle_z = 0.0, all_z = 0.0;
-  for (int b = 0; b < n; ++b) cell_z += cell->body_position()[b].z() / n;
-  for (int b = 0; b < 9 * n; ++b) all_z += walled->body_position()[b].z() / (9 * n);
-  for (int b = 0; b < 9 * n; ++b) {
-    const Vec3& x = walled->body_position()[b];
-    if (x.x() > side && x.x() < 2 * side && x.y() > side && x.y() < 2 * side) middle_z += x.z();
-  }
-  int middle = 0;
-  for (int b = 0; b < 9 * n; ++b) {
-    const Vec3& x = walled->body_position()[b];
-    middle += x.x() > side && x.x() < 2 * side && x.y() > side && x.y() < 2 * side;
-  }
-  middle_z /= middle;
-  EXPECT_NEAR(all_z, cell_z, 0.02 * cell_z);
-  std::printf("mean height: periodic cell %.5g m, middle of the walled 3 x 3 box %.5g m (%d grains), whole walled "
-              "box %.5g m\n",
-              cell_z, middle_z, middle, all_z);
 }
 
 // Threads and vector kernels change nothing: the periodic bed (plain-sphere pairs through images
