@@ -87,9 +87,10 @@ def drum_triangles() -> np.ndarray:
     return np.array(out)
 
 
-def write_stl(path: str, tris: np.ndarray) -> None:
+def write_stl(path: str, tris: np.ndarray, name: str = "drum") -> None:
+    """An ASCII STL file of the (n, 3, 3) triangles, each facet's normal from its winding."""
     with open(path, "w") as f:
-        f.write("solid drum\n")
+        f.write(f"solid {name}\n")
         for a, b, c in tris:
             n = np.cross(b - a, c - a)
             n /= np.linalg.norm(n)
@@ -97,7 +98,7 @@ def write_stl(path: str, tris: np.ndarray) -> None:
             for p in (a, b, c):
                 f.write(f"  vertex {p[0]:.9e} {p[1]:.9e} {p[2]:.9e}\n")
             f.write(" endloop\nendfacet\n")
-        f.write("endsolid drum\n")
+        f.write(f"endsolid {name}\n")
 
 
 def lattice() -> np.ndarray:

@@ -41,6 +41,9 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from drum import write_stl  # noqa: E402  (the same ASCII STL writer)
+
 D_GRAIN, DENSITY, YOUNG = 3e-3, 2500.0, 1e7
 R_CYL, N_AROUND = 0.030, 64
 G = 9.81
@@ -84,19 +87,6 @@ def hopper_triangles(orifice: float, cyl_height: float, half_angle: float) -> np
                     q, r = r, q
                 out.append((p, q, r))
     return np.array(out)
-
-
-def write_stl(path: str, tris: np.ndarray) -> None:
-    with open(path, "w") as f:
-        f.write("solid hopper\n")
-        for a, b, c in tris:
-            n = np.cross(b - a, c - a)
-            n /= np.linalg.norm(n)
-            f.write(f"facet normal {n[0]:.9e} {n[1]:.9e} {n[2]:.9e}\n outer loop\n")
-            for p in (a, b, c):
-                f.write(f"  vertex {p[0]:.9e} {p[1]:.9e} {p[2]:.9e}\n")
-            f.write(" endloop\nendfacet\n")
-        f.write("endsolid hopper\n")
 
 
 def wall_clearance(p: np.ndarray, orifice: float, half_angle: float) -> np.ndarray:
@@ -169,7 +159,7 @@ def run_case(cd, ratio: float, args, rng: np.random.Generator, record: str = "")
     half_angle = math.radians(args.half_angle)
     tris = hopper_triangles(orifice, args.cylinder, half_angle)
     stl = f"{args.stl_prefix}_D{ratio:g}.stl"
-    write_stl(stl, tris)
+    write_stl(stl, tris, "hopper")
     grain = cd.Material(young_modulus=YOUNG, poisson_ratio=0.3, density=DENSITY, name="grain")
     world = cd.World(gravity=(0, 0, -G), threads=args.threads)
     world.set_interaction(grain, grain, restitution=0.5, friction=0.5)
